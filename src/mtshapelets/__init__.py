@@ -1,0 +1,62 @@
+"""mtshapelets: multidimensional time-series shapelets for contact events.
+
+Learns one interpretable shapelet and distance threshold per event class from
+episodes labelled only with *which* events happened, then finds every
+occurrence in new recordings, offline and online (Stelter, Bartels and Beetz,
+RA-L 2017).
+
+Public names are imported lazily, so ``import mtshapelets`` is cheap and the
+optional parts (plotting, ROS bags) cost nothing until used.
+
+Examples
+--------
+>>> import mtshapelets as mts
+>>> ds = mts.simulate_wiping(n_episodes=40, seed=0)  # doctest: +SKIP
+>>> det = mts.ShapeletEventDetector().fit(ds.series, ds.labels)  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__version__ = "0.1.0"
+
+# public name -> module that defines it
+_LAZY: dict[str, str] = {
+    "Dataset": "mtshapelets.dataset",
+    "Episode": "mtshapelets.dataset",
+    "DataError": "mtshapelets.errors",
+    "ModelError": "mtshapelets.errors",
+    "MtsError": "mtshapelets.errors",
+    "NotFittedError": "mtshapelets.errors",
+    "znorm": "mtshapelets.distance",
+    "distance_profile": "mtshapelets.distance",
+    "bmd": "mtshapelets.distance",
+    "bmd_matrix": "mtshapelets.distance",
+    "Shapelet": "mtshapelets.shapelet",
+    "Event": "mtshapelets.shapelet",
+    "ShapeletEventDetector": "mtshapelets.detector",
+    "StreamingDetector": "mtshapelets.streaming",
+    "load_db_csv": "mtshapelets.io.dbcsv",
+    "save_db_csv": "mtshapelets.io.dbcsv",
+    "simulate_wiping": "mtshapelets.simulation",
+    "to_motion_frame": "mtshapelets.preprocessing",
+    "resample": "mtshapelets.preprocessing",
+}
+
+__all__ = sorted([*_LAZY, "__version__"])
+
+
+def __getattr__(name: str) -> Any:
+    try:
+        module = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module 'mtshapelets' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

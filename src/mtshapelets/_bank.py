@@ -1,0 +1,108 @@
+"""A bank of series: concatenated storage plus cached window statistics.
+
+Learning compares thousands of candidates with the same training series, so
+the series are concatenated once and the window mean and z-normalisation
+scale are computed once per length and reused by every candidate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from mtshapelets._kernels import distance as _kd
+from mtshapelets._kernels import stats as _ks
+
+METRICS = ("manhattan", "euclidean")
+
+
+def check_metric(metric: str) -> bool:
+    """Return True for Euclidean, False for Manhattan; raise on anything else."""
+    if metric not in METRICS:
+        raise ValueError(f"metric must be one of {METRICS}, got {metric!r}")
+    return metric == "euclidean"
+
+
+def check_sigma_min(sigma_min: object) -> float:
+    """Validate ``sigma_min`` (a finite number >= 0)."""
+    try:
+        value = float(sigma_min)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"sigma_min must be a number >= 0, got {sigma_min!r}") from None
+    if not np.isfinite(value) or value < 0:
+        raise ValueError(f"sigma_min must be a finite number >= 0, got {sigma_min!r}")
+    return value
+
+
+class SeriesBank:
+    """Series concatenated as ``(D, total)`` with per-length window statistics."""
+
+    def __init__(self, series: Sequence[np.ndarray], sigma_min: float) -> None:
+        if len(series) == 0:
+            raise ValueError("no series given")
+        d = series[0].shape[1]
+        self.lengths = np.array([s.shape[0] for s in series], dtype=np.int64)
+        self.offsets = np.zeros(len(series), dtype=np.int64)
+        if len(series) > 1:
+            self.offsets[1:] = np.cumsum(self.lengths)[:-1]
+        self.data = np.empty((d, int(self.lengths.sum())))
+        for o, s in zip(self.offsets, series, strict=True):
+            self.data[:, o : o + s.shape[0]] = s.T
+        self.n_dims = d
+        self.sigma_min = float(sigma_min)
+        self._stats: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def __len__(self) -> int:
+        return int(self.lengths.shape[0])
+
+    def stats(self, length: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(mean, inv)`` of every window of ``length`` (cached)."""
+        got = self._stats.get(length)
+        if got is None:
+            mean, inv, _ = _ks.bank_stats(
+                self.data, self.offsets, self.lengths, length, self.sigma_min
+            )
+            got = (mean, inv)
+            self._stats[length] = got
+        return got
+
+    def bmd(self, q: np.ndarray, dims: np.ndarray, euclid: bool) -> np.ndarray:
+        """BMD ``(C, N)`` of z-normalised candidates ``q`` ``(C, k, l)``."""
+        n_cand = q.shape[0]
+        if n_cand == 0:
+            return np.empty((0, len(self)))
+        mean, inv = self.stats(int(q.shape[2]))
+        qp = pad_block(q)
+        out = _kd.bmd_bank(
+            qp, dims, self.data, mean, inv, self.offsets, self.lengths, euclid
+        )
+        return out[:n_cand]
+
+    def profile(self, q: np.ndarray, dims: np.ndarray, e: int, euclid: bool) -> np.ndarray:
+        """Distance profile of one z-normalised candidate ``(k, l)`` on series ``e``."""
+        mean, inv = self.stats(int(q.shape[1]))
+        qp = pad_block(q[None])
+        return _kd.profile_one(
+            qp, dims, self.data, mean, inv, int(self.offsets[e]), int(self.lengths[e]), euclid
+        )
+
+
+def pad_block(q: np.ndarray) -> np.ndarray:
+    """Pad the candidate axis to a multiple of the kernel's block size."""
+    n = q.shape[0]
+    rem = (-n) % _kd.BLOCK
+    if rem == 0:
+        return np.ascontiguousarray(q)
+    pad = np.repeat(q[-1:], rem, axis=0)
+    return np.ascontiguousarray(np.concatenate([q, pad], axis=0))
+
+
+def znorm_candidates(values: np.ndarray, sigma_min: float) -> np.ndarray:
+    """z-normalise raw shapelets ``(C, l, k)`` into kernel layout ``(C, k, l)``."""
+    c, length, k = values.shape
+    out = np.empty((c, k, length))
+    for i in range(c):
+        for x in range(k):
+            out[i, x] = _ks.znorm_1d(np.ascontiguousarray(values[i, :, x]), sigma_min)
+    return out

@@ -1,0 +1,25 @@
+"""Tunables and numba flags, defined in exactly one place.
+
+Nothing here is mutable state: these are constants that every kernel imports.
+Thresholds such as ``sigma_min`` are *not* here; they travel as arguments.
+"""
+
+from __future__ import annotations
+
+#: Flags for every serial numba kernel.  ``cache=True`` writes the compiled
+#: machine code next to the sources so a second process starts at once.
+#: ``fastmath`` stays off: results must match the naive twins to 1e-8 and
+#: must not depend on how LLVM reassociates a reduction.
+NJIT_FLAGS: dict[str, bool] = {"cache": True, "nogil": True, "fastmath": False}
+
+#: Flags for the outer drivers that fan work out over threads with ``prange``.
+NJIT_PARALLEL_FLAGS: dict[str, bool] = {**NJIT_FLAGS, "parallel": True}
+
+#: Default sampling rate of an episode in Hz (the paper downsamples to 25 Hz).
+DEFAULT_RATE_HZ: float = 25.0
+
+#: Default names of the dimensions of a force series.
+DEFAULT_DIM_NAMES: tuple[str, ...] = ("x", "y", "z")
+
+#: Version of the model JSON schema written by :meth:`ShapeletEventDetector.save`.
+MODEL_SCHEMA_VERSION: int = 1

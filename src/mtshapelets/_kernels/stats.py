@@ -1,0 +1,106 @@
+"""Sliding-window mean and standard deviation, and the z-normalisation scale."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
+
+
+@njit(**NJIT_FLAGS)
+def window_mean_std(x: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and population std of every window ``x[i:i+length]``.
+
+    Two passes per window (mean, then squared deviations), which is exact to
+    rounding even for windows on a large offset.  ``O(n * length)``, done
+    once per series, dimension and length.
+    """
+    n = x.shape[0]
+    m = n - length + 1
+    if m <= 0:
+        return np.empty(0), np.empty(0)
+    mean = np.empty(m)
+    std = np.empty(m)
+    for i in range(m):
+        s = 0.0
+        for j in range(length):
+            s += x[i + j]
+        mu = s / length
+        v = 0.0
+        for j in range(length):
+            d = x[i + j] - mu
+            v += d * d
+        mean[i] = mu
+        std[i] = np.sqrt(v / length)
+    return mean, std
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
+def bank_stats(
+    data: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, length: int, sigma_min: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Window statistics of a bank of concatenated series.
+
+    ``data`` is ``(D, total)``; series ``e`` occupies
+    ``data[:, offsets[e]:offsets[e] + lengths[e]]``.  Returns ``mean``,
+    ``inv`` and ``std`` of shape ``(D, total)`` where entry ``offsets[e] + i``
+    describes the window starting at sample ``i`` of series ``e`` (entries
+    past the last window of a series are unused and set to 0).  ``inv`` is
+    ``1 / std`` when ``std >= sigma_min`` and ``1`` otherwise (Eq. 2).
+    """
+    dd, total = data.shape
+    mean = np.zeros((dd, total))
+    inv = np.zeros((dd, total))
+    std = np.zeros((dd, total))
+    n_series = offsets.shape[0]
+    for task in prange(n_series * dd):
+        e = task // dd
+        x = task % dd
+        o = offsets[e]
+        n = lengths[e]
+        if n < length:
+            continue
+        mu, sd = window_mean_std(data[x, o : o + n], length)
+        for i in range(mu.shape[0]):
+            mean[x, o + i] = mu[i]
+            std[x, o + i] = sd[i]
+            inv[x, o + i] = 1.0 / sd[i] if sd[i] >= sigma_min else 1.0
+    return mean, inv, std
+
+
+@njit(**NJIT_FLAGS)
+def znorm_1d(w: np.ndarray, sigma_min: float) -> np.ndarray:
+    """Eq. 2 on one window: divide by the std only if it is ``>= sigma_min``."""
+    n = w.shape[0]
+    s = 0.0
+    for j in range(n):
+        s += w[j]
+    mu = s / n
+    v = 0.0
+    for j in range(n):
+        d = w[j] - mu
+        v += d * d
+    sd = np.sqrt(v / n)
+    scale = 1.0 / sd if sd >= sigma_min else 1.0
+    out = np.empty(n)
+    for j in range(n):
+        out[j] = (w[j] - mu) * scale
+    return out
+
+
+@njit(**NJIT_FLAGS)
+def max_window_std(data: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, length: int) -> float:
+    """Largest std of any window of ``length`` in any dimension of the bank."""
+    best = -1.0
+    for e in range(offsets.shape[0]):
+        o = offsets[e]
+        n = lengths[e]
+        if n < length:
+            continue
+        for x in range(data.shape[0]):
+            _, sd = window_mean_std(data[x, o : o + n], length)
+            for i in range(sd.shape[0]):
+                if sd[i] > best:
+                    best = sd[i]
+    return best

@@ -1,0 +1,26 @@
+"""Exception types raised by mtshapelets.
+
+All of them derive from :class:`MtsError`, so a caller (the CLI, for one) can
+catch the library's own errors in one place, and from :class:`ValueError`
+where the problem is a bad value, so generic handlers keep working.
+"""
+
+from __future__ import annotations
+
+__all__ = ["DataError", "ModelError", "MtsError", "NotFittedError"]
+
+
+class MtsError(Exception):
+    """Base class of every error raised on purpose by mtshapelets."""
+
+
+class DataError(MtsError, ValueError):
+    """A data set, a file or an array is malformed; the message says where."""
+
+
+class ModelError(MtsError, ValueError):
+    """A model file is malformed or of an unsupported schema version."""
+
+
+class NotFittedError(MtsError, AttributeError):
+    """An estimator was used before :meth:`fit` (or :meth:`load`)."""
