@@ -1,0 +1,108 @@
+"""Detection of events with a learned shapelet (Alg. 4).
+
+The distance profile of the shapelet on a series is clipped at ``delta`` and
+its strict relative minima are the matches.  A relative minimum of order
+``k`` at offset ``i`` is a value strictly smaller than every other value at
+offsets ``i - k .. i + k`` that exist; as in ``scipy.signal.argrelmin``
+(``mode="clip"``) the first and last offsets never qualify.  Because the
+profile is clipped, a match always has a distance strictly below ``delta``.
+The reported event index is the centre of the matched window,
+``offset + len(s) // 2``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from mtshapelets._config import NJIT_FLAGS
+from mtshapelets.distance import distance_profile
+from mtshapelets.shapelet import Event, Shapelet
+
+__all__ = ["detect_shapelet", "minima_order", "relative_minima"]
+
+
+def minima_order(length: int, minima_window: float) -> int:
+    """Order ``k`` of the relative-minimum rule for a shapelet of ``length``.
+
+    ``k = max(1, floor(minima_window * length))``: ``minima_window=1`` is the
+    paper's "window of len(s)" read as ``len(s)`` samples on each side, ``0.5``
+    is the original code's ``argrelmin(order=len(s) // 2)``.
+
+    Examples
+    --------
+    >>> minima_order(33, 0.5), minima_order(33, 1.0), minima_order(1, 0.5)
+    (16, 33, 1)
+    """
+    if not np.isfinite(minima_window) or minima_window <= 0:
+        raise ValueError(f"minima_window must be a positive number, got {minima_window!r}")
+    return max(1, int(np.floor(minima_window * length)))
+
+
+@njit(**NJIT_FLAGS)
+def _relative_minima(d: np.ndarray, order: int) -> np.ndarray:
+    m = d.shape[0]
+    out = np.empty(m, dtype=np.int64)
+    n_out = 0
+    for i in range(1, m - 1):
+        v = d[i]
+        ok = True
+        lo = max(0, i - order)
+        hi = min(m - 1, i + order)
+        for j in range(lo, hi + 1):
+            if j != i and not v < d[j]:
+                ok = False
+                break
+        if ok:
+            out[n_out] = i
+            n_out += 1
+    return out[:n_out]
+
+
+def relative_minima(profile: np.ndarray, order: int) -> np.ndarray:
+    """Offsets of the strict relative minima of ``profile`` (argrelmin, mode="clip").
+
+    Examples
+    --------
+    >>> relative_minima(np.array([3., 1., 2., 0.5, 2., 3.]), order=2)
+    array([3])
+    >>> relative_minima(np.array([3., 1., 2., 0.5, 2., 3.]), order=1)
+    array([1, 3])
+    """
+    d = np.ascontiguousarray(np.asarray(profile, dtype=np.float64))
+    if d.ndim != 1:
+        raise ValueError(f"profile must be 1-D, got shape {d.shape}")
+    if order < 1:
+        raise ValueError(f"order must be >= 1, got {order}")
+    return _relative_minima(d, int(order))
+
+
+def detect_shapelet(
+    shapelet: Shapelet,
+    series: np.ndarray,
+    sigma_min: float,
+    metric: str = "manhattan",
+    minima_window: float = 0.5,
+) -> list[Event]:
+    """Alg. 4: every occurrence of ``shapelet.label`` in ``series``.
+
+    A series shorter than the shapelet has no window and no event.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> bump = np.r_[np.zeros(10), np.hanning(9), np.zeros(10)]
+    >>> series = np.c_[np.r_[bump, bump], np.zeros(58)]
+    >>> s = Shapelet("bump", bump[5:24, None], (0,), delta=0.3, info_gain=1.0, density=0.0)
+    >>> [(e.index, round(e.distance, 6)) for e in detect_shapelet(s, series, sigma_min=0.1)]
+    [(14, 0.0), (43, 0.0)]
+    """
+    series = np.asarray(series, dtype=np.float64)
+    length = shapelet.length
+    if series.shape[0] < length:
+        return []
+    prof = distance_profile(shapelet.values, series, shapelet.dims, sigma_min, metric)
+    clipped = np.minimum(prof, shapelet.delta)
+    idx = relative_minima(clipped, minima_order(length, minima_window))
+    half = length // 2
+    return [Event(shapelet.label, int(i) + half, float(prof[i])) for i in idx]
