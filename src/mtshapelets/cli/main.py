@@ -1,0 +1,84 @@
+"""Entry point of the ``mtshapelets`` command.
+
+Each subcommand lives in its own module ``mtshapelets.cli.cmd_<name>``
+defining ``HELP`` (one line), ``add_arguments(parser)`` and
+``run(args) -> int``.  Errors the user can fix print one line on stderr and
+exit with status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+# subcommand name -> module; a module that is not there yet is skipped.
+SUBCOMMANDS: dict[str, str] = {
+    "simulate": "mtshapelets.cli.cmd_simulate",
+    "fit": "mtshapelets.cli.cmd_fit",
+    "detect": "mtshapelets.cli.cmd_detect",
+    "evaluate": "mtshapelets.cli.cmd_evaluate",
+    "stream": "mtshapelets.cli.cmd_stream",
+    "report": "mtshapelets.cli.cmd_report",
+    "sweep": "mtshapelets.cli.cmd_sweep",
+    "demo": "mtshapelets.cli.cmd_demo",
+}
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports errors as one line (no usage dump)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(EXIT_USAGE)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the argument parser with every available subcommand."""
+    parser = _Parser(
+        prog="mtshapelets",
+        description="Learn and apply multidimensional time-series shapelets "
+        "for contact events in force measurements.",
+    )
+    from mtshapelets import __version__
+
+    parser.add_argument("--version", action="version", version=f"mtshapelets {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name, modname in SUBCOMMANDS.items():
+        try:
+            mod = importlib.import_module(modname)
+        except ModuleNotFoundError as exc:
+            if exc.name == modname:
+                continue
+            raise
+        p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    from mtshapelets.errors import MtsError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args._run(args) or 0)
+    except KeyboardInterrupt:
+        sys.stderr.write("mtshapelets: interrupted\n")
+        return 130
+    except (MtsError, ValueError, OSError, MemoryError, RecursionError) as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, OSError) and exc.filename is not None and str(exc.filename) not in msg:
+            msg = f"{msg}: {exc.filename}"
+        sys.stderr.write(f"mtshapelets {args.command}: error: {msg}\n")
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
