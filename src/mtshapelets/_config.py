@@ -10,10 +10,17 @@ from __future__ import annotations
 #: machine code next to the sources so a second process starts at once.
 #: ``fastmath`` stays off: results must match the naive twins to 1e-8 and
 #: must not depend on how LLVM reassociates a reduction.
-NJIT_FLAGS: dict[str, bool] = {"cache": True, "nogil": True, "fastmath": False}
+#: ``error_model="numpy"``: a division by zero gives inf/nan like numpy
+#: instead of raising inside a parallel region (and skips the checks).
+NJIT_FLAGS: dict[str, object] = {
+    "cache": True,
+    "nogil": True,
+    "fastmath": False,
+    "error_model": "numpy",
+}
 
 #: Flags for the outer drivers that fan work out over threads with ``prange``.
-NJIT_PARALLEL_FLAGS: dict[str, bool] = {**NJIT_FLAGS, "parallel": True}
+NJIT_PARALLEL_FLAGS: dict[str, object] = {**NJIT_FLAGS, "parallel": True}
 
 #: Default sampling rate of an episode in Hz (the paper downsamples to 25 Hz).
 DEFAULT_RATE_HZ: float = 25.0

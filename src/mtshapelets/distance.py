@@ -23,7 +23,8 @@ def znorm(window: np.ndarray, sigma_min: float) -> np.ndarray:
     """z-normalise a 1-D window (Eq. 2).
 
     ``(w - mean(w)) / std(w)`` if the population std is at least
-    ``sigma_min``, else ``w - mean(w)`` (so noise is not amplified).
+    ``sigma_min`` (and not zero), else ``w - mean(w)`` (so noise is not
+    amplified and a constant window maps to zeros even for ``sigma_min=0``).
 
     Parameters
     ----------

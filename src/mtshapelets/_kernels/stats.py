@@ -65,7 +65,7 @@ def bank_stats(
         for i in range(mu.shape[0]):
             mean[x, o + i] = mu[i]
             std[x, o + i] = sd[i]
-            inv[x, o + i] = 1.0 / sd[i] if sd[i] >= sigma_min else 1.0
+            inv[x, o + i] = 1.0 / sd[i] if (sd[i] >= sigma_min and sd[i] > 0.0) else 1.0
     return mean, inv, std
 
 
@@ -82,7 +82,7 @@ def znorm_1d(w: np.ndarray, sigma_min: float) -> np.ndarray:
         d = w[j] - mu
         v += d * d
     sd = np.sqrt(v / n)
-    scale = 1.0 / sd if sd >= sigma_min else 1.0
+    scale = 1.0 / sd if (sd >= sigma_min and sd > 0.0) else 1.0
     out = np.empty(n)
     for j in range(n):
         out[j] = (w[j] - mu) * scale

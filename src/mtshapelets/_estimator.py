@@ -1,0 +1,78 @@
+"""The scikit-learn estimator contract, without depending on scikit-learn."""
+
+from __future__ import annotations
+
+import contextlib
+import inspect
+from collections.abc import Iterator
+from typing import Any
+
+from mtshapelets.errors import NotFittedError
+
+
+class ParamsMixin:
+    """``get_params``/``set_params`` read from the ``__init__`` signature."""
+
+    @classmethod
+    def _param_names(cls) -> list[str]:
+        sig = inspect.signature(cls.__init__)
+        return [p for p in sig.parameters if p != "self"]
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """Return the hyperparameters as a dict (``deep`` is accepted for compatibility)."""
+        return {name: getattr(self, name) for name in self._param_names()}
+
+    def set_params(self, **params: Any):
+        """Set hyperparameters; unknown names raise ``ValueError``."""
+        valid = set(self._param_names())
+        for name, value in params.items():
+            if name not in valid:
+                raise ValueError(
+                    f"invalid parameter {name!r} for {type(self).__name__}; "
+                    f"valid parameters: {sorted(valid)}"
+                )
+            setattr(self, name, value)
+        return self
+
+    def __repr__(self) -> str:
+        defaults = {
+            n: p.default for n, p in inspect.signature(type(self).__init__).parameters.items()
+        }
+        changed = [
+            f"{n}={getattr(self, n)!r}"
+            for n in self._param_names()
+            if getattr(self, n) != defaults.get(n)
+        ]
+        return f"{type(self).__name__}({', '.join(changed)})"
+
+
+def check_is_fitted(estimator: object, attribute: str) -> None:
+    """Raise :class:`NotFittedError` unless ``estimator`` has ``attribute``."""
+    if not hasattr(estimator, attribute):
+        raise NotFittedError(
+            f"this {type(estimator).__name__} is not fitted yet: call fit() or load() first"
+        )
+
+
+@contextlib.contextmanager
+def numba_threads(n_jobs: int | None) -> Iterator[int]:
+    """Run the body with ``n_jobs`` numba threads, restoring the count afterwards.
+
+    ``None`` or ``-1`` uses every thread numba was started with; other negative
+    values count back from there (``-2``: all but one).
+    """
+    import numba
+
+    top = numba.config.NUMBA_NUM_THREADS
+    if n_jobs is None:
+        n = top
+    elif n_jobs < 0:
+        n = max(1, top + 1 + n_jobs)
+    else:
+        n = min(int(n_jobs), top)
+    before = numba.get_num_threads()
+    numba.set_num_threads(n)
+    try:
+        yield n
+    finally:
+        numba.set_num_threads(before)

@@ -1,0 +1,299 @@
+"""Threshold selection of Alg. 3: Gaussian KDEs, the 0.5 crossings of ``P_c``, IG.
+
+``P_c(d) = 0.5`` exactly where ``g(d) = p_c f_c(d) - p̄_c f̄_c(d)`` changes sign,
+so the crossings are the roots of ``g``.  The split ``BMD < delta`` only
+changes when ``delta`` passes one of the sorted distinct BMD values, so the
+real line falls into intervals ``(u_k, u_{k+1}]`` of constant information
+gain.  The kernel ranks those intervals by gain and searches for roots of
+``g`` interval by interval, best first, stopping at the first gain level that
+holds a root: that root is the argmax of Alg. 3 without sampling ``g`` on a
+global grid.  Inside an interval ``g`` is sampled at a spacing of a quarter of
+the smaller bandwidth (so two roots closer than that could be missed, the
+same resolution a grid search would need) and each sign change is refined by
+the Illinois method to ``1e-12`` relative.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
+
+SQRT_2PI = np.sqrt(2.0 * np.pi)
+
+#: How the threshold of a candidate was found.
+KIND_KDE = 0  # a root of P_c - 0.5 (Alg. 3)
+KIND_NO_CROSSING = 1  # both KDEs exist but P_c never crosses 0.5 between the data
+KIND_DEGENERATE = 2  # a KDE cannot be built (fewer than 2 values or zero spread)
+
+
+@njit(**NJIT_FLAGS)
+def entropy2(pos: float, total: float) -> float:
+    """Binary entropy in bits of ``pos`` positives among ``total``."""
+    if total <= 0.0 or pos <= 0.0 or pos >= total:
+        return 0.0
+    p = pos / total
+    q = 1.0 - p
+    return -(p * np.log2(p) + q * np.log2(q))
+
+
+@njit(**NJIT_FLAGS)
+def info_gain(pos_left: float, n_left: float, pos_all: float, n_all: float) -> float:
+    """Information gain of splitting ``n_all`` items into ``n_left`` and the rest."""
+    n_right = n_all - n_left
+    pos_right = pos_all - pos_left
+    h = entropy2(pos_all, n_all)
+    h -= (n_left / n_all) * entropy2(pos_left, n_left)
+    h -= (n_right / n_all) * entropy2(pos_right, n_right)
+    return h
+
+
+@njit(**NJIT_FLAGS)
+def log_kde(x: float, data: np.ndarray, h: float) -> float:
+    """Log of the Gaussian KDE with bandwidth ``h`` at ``x`` (log-sum-exp, no underflow)."""
+    m = -np.inf
+    for v in data:
+        u = (x - v) / h
+        e = -0.5 * u * u
+        if e > m:
+            m = e
+    s = 0.0
+    for v in data:
+        u = (x - v) / h
+        s += np.exp(-0.5 * u * u - m)
+    return m + np.log(s) - np.log(data.shape[0] * h * SQRT_2PI)
+
+
+@njit(**NJIT_FLAGS)
+def kde(x: float, data: np.ndarray, h: float) -> float:
+    """Gaussian KDE with bandwidth ``h`` evaluated at ``x``."""
+    return np.exp(log_kde(x, data, h))
+
+
+@njit(**NJIT_FLAGS)
+def scott_bandwidth(data: np.ndarray) -> float:
+    """Scott's rule as in ``scipy.stats.gaussian_kde``: ``std(ddof=1) * n**-0.2``.
+
+    Returns 0 when there are fewer than two values or no spread.
+    """
+    n = data.shape[0]
+    if n < 2:
+        return 0.0
+    mu = 0.0
+    for v in data:
+        mu += v
+    mu /= n
+    ss = 0.0
+    for v in data:
+        ss += (v - mu) * (v - mu)
+    sd = np.sqrt(ss / (n - 1))
+    return sd * n ** (-0.2)
+
+
+@njit(**NJIT_FLAGS)
+def _g(x, pos, hp, wp, neg, hn, wn):
+    """``log(p_c f_c(x)) - log(p̄_c f̄_c(x))``: zero exactly where ``P_c(x) = 0.5``.
+
+    In log space it never underflows, so crossings far from both classes
+    (where both densities are below the smallest float) are still found.
+    ``wp``/``wn`` are the log priors.
+    """
+    return (wp + log_kde(x, pos, hp)) - (wn + log_kde(x, neg, hn))
+
+
+@njit(**NJIT_FLAGS)
+def _illinois(a, b, ga, gb, pos, hp, wp, neg, hn, wn):
+    """Root of g in [a, b] given a sign change ``ga * gb < 0`` (Illinois method)."""
+    side = 0
+    for _ in range(200):
+        if b - a <= 1e-12 * max(1.0, abs(a), abs(b)):
+            break
+        den = gb - ga
+        c = (a * gb - b * ga) / den if den != 0.0 else 0.5 * (a + b)
+        if not (a < c < b):
+            c = 0.5 * (a + b)
+        gc = _g(c, pos, hp, wp, neg, hn, wn)
+        if gc == 0.0:
+            return c
+        if (gc > 0.0) == (ga > 0.0):
+            a = c
+            ga = gc
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        else:
+            b = c
+            gb = gc
+            if side == 1:
+                ga *= 0.5
+            side = 1
+    return a if abs(ga) < abs(gb) else b
+
+
+@njit(**NJIT_FLAGS)
+def _roots_in(lo, hi, step, pos, hp, wp, neg, hn, wn, out):
+    """Roots of g in ``(lo, hi]`` (written to ``out``); returns how many."""
+    n_pts = int(np.ceil((hi - lo) / step)) + 1
+    if n_pts < 2:
+        n_pts = 2
+    if n_pts > 64:
+        n_pts = 64
+    found = 0
+    xa = lo
+    ga = _g(xa, pos, hp, wp, neg, hn, wn)
+    for p in range(1, n_pts):
+        xb = lo + (hi - lo) * p / (n_pts - 1) if p < n_pts - 1 else hi
+        gb = _g(xb, pos, hp, wp, neg, hn, wn)
+        if gb == 0.0:
+            if found < out.shape[0]:
+                out[found] = xb
+                found += 1
+        elif ga != 0.0 and (ga > 0.0) != (gb > 0.0):
+            if found < out.shape[0]:
+                out[found] = _illinois(xa, xb, ga, gb, pos, hp, wp, neg, hn, wn)
+                found += 1
+        xa = xb
+        ga = gb
+    return found
+
+
+@njit(**NJIT_FLAGS)
+def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool):
+    """Alg. 3 for one candidate.
+
+    Parameters
+    ----------
+    d : (N,) BMDs, ``+inf`` for series shorter than the candidate.
+    y : (N,) bool, whether each series contains the class.
+    density_of_negatives : use ``f̄_c(delta)`` instead of ``f_c(delta)`` as the
+        tie-breaking density.
+
+    Returns
+    -------
+    delta, info_gain, log_density, kind
+        ``log_density`` is the log of the tie-breaking density at ``delta``
+        (``+inf`` when that KDE cannot be built, so such a candidate loses
+        every tie).
+    """
+    n_all = d.shape[0]
+    pos_all = 0.0
+    n_fin = 0
+    for i in range(n_all):
+        if y[i]:
+            pos_all += 1.0
+        if np.isfinite(d[i]):
+            n_fin += 1
+    order = np.argsort(d, kind="mergesort")
+    vals = np.empty(n_fin)
+    labs = np.empty(n_fin, dtype=np.bool_)
+    k = 0
+    n_pos_fin = 0
+    for i in order:
+        if np.isfinite(d[i]):
+            vals[k] = d[i]
+            labs[k] = y[i]
+            if y[i]:
+                n_pos_fin += 1
+            k += 1
+    pos = np.empty(n_pos_fin)
+    neg = np.empty(n_fin - n_pos_fin)
+    a = 0
+    b = 0
+    for i in range(n_fin):
+        if labs[i]:
+            pos[a] = vals[i]
+            a += 1
+        else:
+            neg[b] = vals[i]
+            b += 1
+    # distinct values u_0 < ... < u_{m-1}; split k: d <= u_k, i.e. delta in (u_k, u_{k+1}]
+    m = 0
+    uniq = np.empty(n_fin)
+    cum_n = np.empty(n_fin)
+    cum_p = np.empty(n_fin)
+    cn = 0.0
+    cp = 0.0
+    for i in range(n_fin):
+        cn += 1.0
+        if labs[i]:
+            cp += 1.0
+        if i == n_fin - 1 or vals[i + 1] != vals[i]:
+            uniq[m] = vals[i]
+            cum_n[m] = cn
+            cum_p[m] = cp
+            m += 1
+    n_split = m - 1 if m > 1 else 0
+    gains = np.empty(n_split)
+    for s in range(n_split):
+        gains[s] = info_gain(cum_p[s], cum_n[s], pos_all, float(n_all))
+
+    hp = scott_bandwidth(pos)
+    hn = scott_bandwidth(neg)
+    kde_ok = hp > 0.0 and hn > 0.0
+    wp = np.log(pos_all / n_all) if pos_all > 0 else -np.inf
+    wn = np.log(1.0 - pos_all / n_all) if pos_all < n_all else -np.inf
+
+    if kde_ok and n_split > 0:
+        step = 0.25 * min(hp, hn)
+        rank = np.argsort(-gains, kind="mergesort")
+        roots = np.empty(8)
+        r = 0
+        while r < n_split:
+            level = gains[rank[r]]
+            best_delta = np.inf
+            best_dens = np.inf
+            any_root = False
+            while r < n_split and gains[rank[r]] == level:
+                s = rank[r]
+                nr = _roots_in(uniq[s], uniq[s + 1], step, pos, hp, wp, neg, hn, wn, roots)
+                for q in range(nr):
+                    x = roots[q]
+                    # the split at x must be split s: u_s < x <= u_{s+1}
+                    if not (uniq[s] < x <= uniq[s + 1]):
+                        continue
+                    dens = log_kde(x, neg, hn) if density_of_negatives else log_kde(x, pos, hp)
+                    if not any_root or dens < best_dens or (dens == best_dens and x < best_delta):
+                        best_delta = x
+                        best_dens = dens
+                        any_root = True
+                r += 1
+            if any_root:
+                return best_delta, level, best_dens, KIND_KDE
+    # fallback: midpoint of the best split by information gain (ties: lowest split)
+    kind = KIND_NO_CROSSING if kde_ok else KIND_DEGENERATE
+    if n_split > 0:
+        best = 0
+        for s in range(1, n_split):
+            if gains[s] > gains[best]:
+                best = s
+        delta = 0.5 * (uniq[best] + uniq[best + 1])
+        gain = gains[best]
+    elif m == 1:
+        delta = uniq[0]
+        gain = 0.0
+    else:
+        delta = 0.0
+        gain = 0.0
+    if density_of_negatives:
+        dens = log_kde(delta, neg, hn) if hn > 0.0 else np.inf
+    else:
+        dens = log_kde(delta, pos, hp) if hp > 0.0 else np.inf
+    return delta, gain, dens, kind
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
+def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool):
+    """:func:`train_one` for every row of ``dmat`` ``(C, N)``."""
+    c = dmat.shape[0]
+    delta = np.empty(c)
+    gain = np.empty(c)
+    dens = np.empty(c)
+    kind = np.empty(c, dtype=np.int64)
+    for i in prange(c):
+        a, b, e, k = train_one(dmat[i], y, density_of_negatives)
+        delta[i] = a
+        gain[i] = b
+        dens[i] = e
+        kind[i] = k
+    return delta, gain, dens, kind

@@ -1,0 +1,36 @@
+"""Gathering z-normalised windows out of a bank of series."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from mtshapelets._config import NJIT_PARALLEL_FLAGS
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
+def gather_znorm(
+    data: np.ndarray,
+    mean: np.ndarray,
+    inv: np.ndarray,
+    dims: np.ndarray,
+    positions: np.ndarray,
+    length: int,
+) -> np.ndarray:
+    """z-normalised windows ``(C, k, length)`` starting at absolute ``positions``.
+
+    ``mean``/``inv`` are the bank statistics for ``length``, so the result is
+    bit-identical to z-normalising each window on its own (Eq. 2).
+    """
+    c = positions.shape[0]
+    k = dims.shape[0]
+    out = np.empty((c, k, length))
+    for i in prange(c):
+        p = positions[i]
+        for xi in range(k):
+            row = dims[xi]
+            mu = mean[row, p]
+            sc = inv[row, p]
+            for j in range(length):
+                out[i, xi, j] = (data[row, p + j] - mu) * sc
+    return out

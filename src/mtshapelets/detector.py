@@ -1,0 +1,519 @@
+"""The estimator: learns one shapelet per event class (Alg. 1-3) and detects (Alg. 4)."""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from os import PathLike
+from typing import Any
+
+import numpy as np
+
+from mtshapelets._bank import SeriesBank, check_metric, check_sigma_min
+from mtshapelets._estimator import ParamsMixin, check_is_fitted, numba_threads
+from mtshapelets._kernels import stats as _ks
+from mtshapelets._kernels import threshold as _kt
+from mtshapelets.candidates import PRUNING, class_candidates, extrema_indices
+from mtshapelets.detection import detect_shapelet, minima_order
+from mtshapelets.errors import DataError
+from mtshapelets.shapelet import Event, Shapelet
+
+__all__ = ["ShapeletEventDetector", "candidate_lengths", "dimension_subsets"]
+
+#: candidates per call of the BMD kernel: bounds memory whatever the pruning.
+_CHUNK = 4096
+
+_THRESHOLD_KINDS = {
+    _kt.KIND_KDE: "kde",
+    _kt.KIND_NO_CROSSING: "no-crossing",
+    _kt.KIND_DEGENERATE: "degenerate",
+}
+
+
+def candidate_lengths(sl_max: int, n_lengths: int) -> tuple[int, ...]:
+    """``SL = {floor(sl_max * i / n_lengths) : i = 1..n_lengths}``, zeros dropped.
+
+    Examples
+    --------
+    >>> candidate_lengths(50, 3)
+    (16, 33, 50)
+    >>> candidate_lengths(4, 8)
+    (1, 2, 3, 4)
+    """
+    out = sorted({(sl_max * i) // n_lengths for i in range(1, n_lengths + 1)} - {0})
+    if not out:
+        raise ValueError(f"sl_max={sl_max} and n_lengths={n_lengths} give no length >= 1")
+    return tuple(out)
+
+
+def dimension_subsets(n_dims: int) -> list[tuple[int, ...]]:
+    """Every non-empty subset of ``range(n_dims)``, by size then lexicographically.
+
+    Examples
+    --------
+    >>> dimension_subsets(3)
+    [(0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2)]
+    """
+    return [c for r in range(1, n_dims + 1) for c in itertools.combinations(range(n_dims), r)]
+
+
+def _check_int(name: str, value: object, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _as_series_list(series_list: object, what: str = "series") -> list[np.ndarray]:
+    if isinstance(series_list, np.ndarray) and series_list.ndim == 2:
+        raise DataError(f"{what} must be a list of (n, D) arrays; got one array of {series_list.shape}")
+    out = []
+    for i, s in enumerate(series_list):  # type: ignore[union-attr]
+        out.append(_check_series(s, f"{what} {i}"))
+    return out
+
+
+def _check_series(s: object, where: str) -> np.ndarray:
+    try:
+        arr = np.asarray(s, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise DataError(f"{where}: not a numeric array ({exc})") from None
+    if arr.ndim != 2 or arr.shape[1] == 0:
+        raise DataError(f"{where}: expected shape (n, D), got {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        raise DataError(f"{where}: non-finite value at sample {i}, dimension {j}")
+    return np.ascontiguousarray(arr)
+
+
+@dataclass
+class _Best:
+    ig: float
+    dens: float
+    rank: tuple[int, int, int]
+    shapelet: Shapelet
+
+
+class ShapeletEventDetector(ParamsMixin):
+    """Learn one multidimensional shapelet and threshold per event class.
+
+    Binary relevance (one classifier per class), exhaustive over every
+    non-empty dimension subset and the candidate lengths, with the candidate
+    pruning of Alg. 5-6 (Stelter, Bartels and Beetz, RA-L 2017).
+
+    Parameters
+    ----------
+    sl_max : int, default 50
+        Longest candidate length in samples.
+    n_lengths : int, default 3
+        ``N_max``: lengths ``floor(sl_max * i / n_lengths)``, ``i = 1..n_lengths``.
+    d_max : float, default 0.5
+        Cluster radius of Alg. 6 (BMD units).
+    sigma_min : float or None, default None
+        Smallest std divided out by the z-normalisation (Eq. 2).  ``None``
+        estimates it in :meth:`fit` as the largest std of any window of the
+        shortest candidate length in the training episodes whose label set is
+        empty.
+    w_ext : int, default 25
+        Order (samples on each side) of the relative extrema of Alg. 5.
+    pruning : {"both", "extrema", "cluster", "none"}, default "both"
+        Which candidate pruning steps run.
+    metric : {"manhattan", "euclidean"}, default "manhattan"
+        Distance of Eq. 1.
+    minima_window : float, default 0.5
+        Relative-minimum order in detection as a fraction of the shapelet
+        length: ``order = max(1, floor(minima_window * len(s)))`` (0.5: the
+        original code's ``len(s) // 2``; 1.0: ``len(s)``).
+    tie_density : {"positive", "negative"}, default "positive"
+        Density at ``delta`` that breaks ties of information gain: ``f_c``
+        (the paper) or ``f̄_c`` (the original code).
+    n_jobs : int or None, default None
+        Threads for the kernels (``None``/``-1``: all).  Results do not depend
+        on it.
+
+    Attributes
+    ----------
+    shapelets_ : dict of str to Shapelet
+        The learned shapelet of every class.
+    classes_ : tuple of str
+        Classes in the order of :meth:`transform`'s columns.
+    sigma_min_ : float
+        The ``sigma_min`` used (given or estimated).
+    n_dims_ : int
+        Number of dimensions of the training series.
+    lengths_ : tuple of int
+        Candidate lengths.
+    n_candidates_ : int
+        Candidates that reached Alg. 2 (BMD features), over all classes.
+    n_windows_ : int
+        Candidates there would be without any pruning.
+    fit_seconds_ : float
+        Wall time of the last :meth:`fit`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> bump = np.hanning(12) * 5
+    >>> def episode(with_bump):
+    ...     x = rng.normal(0, 0.05, size=(80, 2))
+    ...     if with_bump:
+    ...         x[30:42, 1] += bump
+    ...     return x
+    >>> series = [episode(i % 2 == 0) for i in range(12)]
+    >>> labels = [{"bump"} if i % 2 == 0 else set() for i in range(12)]
+    >>> det = ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5).fit(series, labels)
+    >>> [(e.label, abs(e.index - 36) <= 6) for e in det.detect(series[0])]  # bump centre: 36
+    [('bump', True)]
+    >>> det.predict(series[:2])
+    [frozenset({'bump'}), frozenset()]
+    """
+
+    def __init__(
+        self,
+        sl_max: int = 50,
+        n_lengths: int = 3,
+        d_max: float = 0.5,
+        sigma_min: float | None = None,
+        w_ext: int = 25,
+        pruning: str = "both",
+        metric: str = "manhattan",
+        minima_window: float = 0.5,
+        tie_density: str = "positive",
+        n_jobs: int | None = None,
+    ) -> None:
+        self.sl_max = sl_max
+        self.n_lengths = n_lengths
+        self.d_max = d_max
+        self.sigma_min = sigma_min
+        self.w_ext = w_ext
+        self.pruning = pruning
+        self.metric = metric
+        self.minima_window = minima_window
+        self.tie_density = tie_density
+        self.n_jobs = n_jobs
+
+    # ------------------------------------------------------------------ checks
+    def _validate_params(self) -> None:
+        _check_int("sl_max", self.sl_max, 1)
+        _check_int("n_lengths", self.n_lengths, 1)
+        _check_int("w_ext", self.w_ext, 1)
+        try:
+            d_max = float(self.d_max)
+        except (TypeError, ValueError):
+            d_max = float("nan")
+        if not np.isfinite(d_max) or d_max < 0:
+            raise ValueError(f"d_max must be a finite number >= 0, got {self.d_max!r}")
+        if self.sigma_min is not None:
+            check_sigma_min(self.sigma_min)
+        if self.pruning not in PRUNING:
+            raise ValueError(f"pruning must be one of {tuple(PRUNING)}, got {self.pruning!r}")
+        check_metric(self.metric)
+        try:
+            minima_order(1, float(self.minima_window))
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"minima_window must be a positive number, got {self.minima_window!r}"
+            ) from None
+        if self.tie_density not in ("positive", "negative"):
+            raise ValueError(
+                f"tie_density must be 'positive' or 'negative', got {self.tie_density!r}"
+            )
+        if self.n_jobs is not None and (
+            isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, int) or self.n_jobs == 0
+        ):
+            raise ValueError(f"n_jobs must be None or a non-zero integer, got {self.n_jobs!r}")
+
+    def _check_fitted(self) -> None:
+        check_is_fitted(self, "shapelets_")
+
+    # -------------------------------------------------------------------- fit
+    def fit(
+        self,
+        series_list: Sequence[np.ndarray],
+        labels: Sequence[Iterable[str]],
+        *,
+        progress: Callable[[str], None] | None = None,
+    ) -> ShapeletEventDetector:
+        """Learn a shapelet for every class that occurs in ``labels``.
+
+        Parameters
+        ----------
+        series_list : sequence of arrays of shape (n_i, D)
+            Training episodes.
+        labels : sequence of iterables of str
+            The classes that occurred in each episode (no times needed).
+        progress : callable, optional
+            Called with a short message after each (dimensions, length) step.
+
+        Returns
+        -------
+        self
+        """
+        t0 = time.perf_counter()
+        self._validate_params()
+        series = _as_series_list(series_list)
+        label_sets = [frozenset(_check_labels(lab, i)) for i, lab in enumerate(labels)]
+        if len(series) != len(label_sets):
+            raise DataError(
+                f"got {len(series)} series but {len(label_sets)} label sets; they must pair up"
+            )
+        if not series:
+            raise DataError("no training episodes given")
+        n_dims = series[0].shape[1]
+        for i, s in enumerate(series):
+            if s.shape[1] != n_dims:
+                raise DataError(f"series {i} has {s.shape[1]} dimensions, series 0 has {n_dims}")
+        classes = tuple(sorted(set().union(*label_sets)))
+        if not classes:
+            raise DataError("no episode has a label: nothing to learn")
+        lengths = candidate_lengths(int(self.sl_max), int(self.n_lengths))
+        longest = max(s.shape[0] for s in series)
+        if longest < lengths[0]:
+            raise DataError(
+                f"every episode is shorter than the shortest shapelet: longest episode has "
+                f"{longest} samples, shortest candidate length is {lengths[0]}"
+            )
+        sigma_min = self._resolve_sigma_min(series, label_sets, lengths[0])
+        use_extrema, use_cluster = PRUNING[self.pruning]
+        euclid = self.metric == "euclidean"
+        dens_neg = self.tie_density == "negative"
+
+        with numba_threads(self.n_jobs):
+            bank = SeriesBank(series, sigma_min)
+            y = {c: np.array([c in lab for lab in label_sets]) for c in classes}
+            positives = {c: np.flatnonzero(y[c]) for c in classes}
+            extrema = None
+            if use_extrema:
+                extrema = {}
+                for e in sorted(set().union(*(set(p.tolist()) for p in positives.values()))):
+                    for x in range(n_dims):
+                        extrema[(e, x)] = extrema_indices(series[e][:, x], int(self.w_ext))
+            best: dict[str, _Best] = {}
+            n_candidates = 0
+            n_windows = 0
+            subsets = dimension_subsets(n_dims)
+            steps = len(subsets) * len(lengths)
+            step = 0
+            for di, dims_t in enumerate(subsets):
+                dims = np.array(dims_t, dtype=np.int64)
+                for li, length in enumerate(lengths):
+                    step += 1
+                    sets = {}
+                    for c in classes:
+                        n_windows += int(
+                            np.maximum(bank.lengths[positives[c]] - length + 1, 0).sum()
+                        )
+                        sets[c] = class_candidates(
+                            bank,
+                            positives[c],
+                            dims,
+                            length,
+                            extrema,
+                            float(self.d_max) if use_cluster else None,
+                            euclid,
+                        )
+                        n_candidates += sets[c].values.shape[0]
+                    self._score(bank, sets, y, dims_t, di, li, euclid, dens_neg, best)
+                    if progress is not None:
+                        progress(
+                            f"step {step}/{steps}: dims {dims_t} length {length}, "
+                            f"{n_candidates} candidates so far"
+                        )
+        missing = [c for c in classes if c not in best]
+        if len(missing) == len(classes):
+            raise DataError(
+                "no class could be learned: every episode with a label is shorter than "
+                f"the shortest candidate length {lengths[0]}"
+            )
+        self.classes_ = tuple(c for c in classes if c in best)
+        self.unlearned_classes_ = tuple(missing)
+        self.shapelets_ = {c: best[c].shapelet for c in self.classes_}
+        self.sigma_min_ = float(sigma_min)
+        self.n_dims_ = int(n_dims)
+        self.lengths_ = lengths
+        self.n_candidates_ = int(n_candidates)
+        self.n_windows_ = int(n_windows)
+        self.n_train_ = len(series)
+        self.class_counts_ = {c: int(y[c].sum()) for c in classes}
+        self.fit_seconds_ = time.perf_counter() - t0
+        return self
+
+    def _resolve_sigma_min(
+        self, series: list[np.ndarray], label_sets: list[frozenset[str]], length: int
+    ) -> float:
+        if self.sigma_min is not None:
+            return check_sigma_min(self.sigma_min)
+        empty = [s for s, lab in zip(series, label_sets, strict=True) if not lab]
+        if not empty:
+            raise DataError(
+                "sigma_min=None needs training episodes with an empty label set (free-space "
+                "recordings) to estimate it from; there are none: pass sigma_min explicitly"
+            )
+        bank = SeriesBank(empty, 0.0)
+        value = _ks.max_window_std(bank.data, bank.offsets, bank.lengths, length)
+        if value < 0:
+            raise DataError(
+                f"sigma_min=None: every episode with an empty label set is shorter than "
+                f"{length} samples, so no window std can be measured; pass sigma_min explicitly"
+            )
+        return float(value)
+
+    def _score(self, bank, sets, y, dims_t, di, li, euclid, dens_neg, best) -> None:
+        """Alg. 2 + Alg. 3 for the candidates of one (dims, length), all classes at once."""
+        order = [c for c in sets if sets[c].values.shape[0] > 0]
+        if not order:
+            return
+        allq = np.concatenate([sets[c].values for c in order])
+        owner = np.concatenate(
+            [np.full(sets[c].values.shape[0], k, dtype=np.int64) for k, c in enumerate(order)]
+        )
+        local = np.concatenate([np.arange(sets[c].values.shape[0]) for c in order])
+        dims = np.array(dims_t, dtype=np.int64)
+        for start in range(0, allq.shape[0], _CHUNK):
+            stop = min(start + _CHUNK, allq.shape[0])
+            dmat = bank.bmd(allq[start:stop], dims, euclid)
+            for k, c in enumerate(order):
+                rows = np.flatnonzero(owner[start:stop] == k)
+                if rows.shape[0] == 0:
+                    continue
+                delta, gain, dens, kind = _kt.train_many(
+                    np.ascontiguousarray(dmat[rows]), y[c], dens_neg
+                )
+                for r, i in enumerate(rows):
+                    cand = int(local[start + i])
+                    rank = (di, li, cand)
+                    cur = best.get(c)
+                    g, e = float(gain[r]), float(dens[r])  # dens: log density
+                    if cur is not None and not (
+                        g > cur.ig or (g == cur.ig and (e < cur.dens or (e == cur.dens and rank < cur.rank)))
+                    ):
+                        continue
+                    cs = sets[c]
+                    shp = Shapelet(
+                        label=c,
+                        values=cs.values[cand].T,
+                        dims=dims_t,
+                        delta=float(delta[r]),
+                        info_gain=g,
+                        density=float(np.exp(e)),
+                        provenance={
+                            "episode": int(cs.episodes[cand]),
+                            "start": int(cs.starts[cand]),
+                            "threshold": _THRESHOLD_KINDS[int(kind[r])],
+                            "candidates": int(cs.values.shape[0]),
+                            "candidates_before_clustering": int(cs.n_before_clustering),
+                        },
+                    )
+                    best[c] = _Best(g, e, rank, shp)
+
+    # -------------------------------------------------------------- inference
+    def _check_input(self, series: object, where: str = "series") -> np.ndarray:
+        arr = _check_series(series, where)
+        if arr.shape[1] != self.n_dims_:
+            raise DataError(
+                f"{where}: has {arr.shape[1]} dimensions, the model was fitted on {self.n_dims_}"
+            )
+        return arr
+
+    def detect(self, series: np.ndarray) -> list[Event]:
+        """Every event of every class in one series (Alg. 4), sorted by index then label.
+
+        Parameters
+        ----------
+        series : array of shape (n, D)
+
+        Returns
+        -------
+        list of Event
+        """
+        self._check_fitted()
+        t = self._check_input(series)
+        events: list[Event] = []
+        for c in self.classes_:
+            events.extend(
+                detect_shapelet(
+                    self.shapelets_[c], t, self.sigma_min_, self.metric, float(self.minima_window)
+                )
+            )
+        events.sort(key=lambda e: (e.index, e.label))
+        return events
+
+    def transform(self, series_list: Sequence[np.ndarray]) -> np.ndarray:
+        """BMD of every class's shapelet to every series: shape ``(N, n_classes)``.
+
+        Columns follow :attr:`classes_`.  A series shorter than a shapelet
+        gets ``+inf`` in that column.
+        """
+        self._check_fitted()
+        series = [self._check_input(s, f"series {i}") for i, s in enumerate(series_list)]
+        out = np.empty((len(series), len(self.classes_)))
+        if not series:
+            return out
+        euclid = self.metric == "euclidean"
+        with numba_threads(self.n_jobs):
+            bank = SeriesBank(series, self.sigma_min_)
+            for k, c in enumerate(self.classes_):
+                s = self.shapelets_[c]
+                q = np.ascontiguousarray(s.values.T[None])
+                out[:, k] = bank.bmd(q, np.array(s.dims, dtype=np.int64), euclid)[0]
+        return out
+
+    def predict(self, series_list: Sequence[np.ndarray]) -> list[frozenset[str]]:
+        """Label set of each series: the classes whose BMD is below their ``delta``."""
+        feats = self.transform(series_list)
+        deltas = np.array([self.shapelets_[c].delta for c in self.classes_])
+        return [
+            frozenset(c for c, hit in zip(self.classes_, row < deltas, strict=True) if hit)
+            for row in feats
+        ]
+
+    def stream(self):
+        """A :class:`~mtshapelets.StreamingDetector` for online detection with this model."""
+        self._check_fitted()
+        from mtshapelets.streaming import StreamingDetector
+
+        return StreamingDetector(
+            [self.shapelets_[c] for c in self.classes_],
+            sigma_min=self.sigma_min_,
+            metric=self.metric,
+            minima_window=float(self.minima_window),
+            n_dims=self.n_dims_,
+        )
+
+    # ------------------------------------------------------------ persistence
+    def to_dict(self) -> dict[str, Any]:
+        """The fitted model as a JSON-ready dict (see :mod:`mtshapelets.model_io`)."""
+        self._check_fitted()
+        from mtshapelets.model_io import model_to_dict
+
+        return model_to_dict(self)
+
+    def save(self, path: str | PathLike[str]) -> None:
+        """Write the fitted model as one JSON file (atomically)."""
+        self._check_fitted()
+        from mtshapelets.model_io import save_model
+
+        save_model(self, path)
+
+    @classmethod
+    def load(cls, path: str | PathLike[str]) -> ShapeletEventDetector:
+        """Read a model written by :meth:`save`; malformed files raise ModelError."""
+        from mtshapelets.model_io import load_model
+
+        return load_model(path, cls)
+
+
+def _check_labels(lab: object, i: int) -> Iterable[str]:
+    if isinstance(lab, str):
+        raise DataError(f"labels of episode {i}: expected a set of strings, got the string {lab!r}")
+    try:
+        items = list(lab)  # type: ignore[call-overload]
+    except TypeError:
+        raise DataError(f"labels of episode {i}: expected a set of strings, got {lab!r}") from None
+    for v in items:
+        if not isinstance(v, str):
+            raise DataError(f"labels of episode {i}: label {v!r} is not a string")
+    return items

@@ -1,0 +1,217 @@
+"""Saving and loading fitted models as versioned JSON (SPEC §2.2).  No pickle.
+
+Schema (version 1)::
+
+    {"format": "mtshapelets-model", "schema_version": 1,
+     "library_version": "0.1.0",
+     "params": {... every __init__ parameter ...},
+     "sigma_min": 0.33, "n_dims": 3, "lengths": [16, 33, 50],
+     "training": {"n_episodes": 414, "n_candidates": 1982, "n_windows": 5788041,
+                  "fit_seconds": 1.2, "class_counts": {"wipe_start": 333, ...},
+                  "unlearned_classes": []},
+     "classes": {"wipe_start": {"dims": [2], "length": 16, "values": [[...], ...],
+                                "delta": 0.41, "info_gain": 0.97, "density": 0.12,
+                                "provenance": {"episode": 17, "start": 40, ...}}}}
+
+Floats are written with ``repr`` precision, so a loaded model equals the saved
+one bit for bit.  A non-finite density (degenerate threshold) is written as
+the string ``"inf"``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mtshapelets._atomic import atomic_open
+from mtshapelets._config import MODEL_SCHEMA_VERSION
+from mtshapelets.errors import ModelError
+from mtshapelets.shapelet import Shapelet
+
+FORMAT = "mtshapelets-model"
+
+__all__ = ["FORMAT", "load_model", "model_from_dict", "model_to_dict", "save_model"]
+
+
+def _float_out(v: float) -> float | str:
+    return float(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
+
+
+def model_to_dict(det) -> dict[str, Any]:
+    """JSON-ready dict of a fitted :class:`ShapeletEventDetector`."""
+    from mtshapelets import __version__
+
+    classes = {}
+    for c in det.classes_:
+        s: Shapelet = det.shapelets_[c]
+        classes[c] = {
+            "dims": list(s.dims),
+            "length": s.length,
+            "values": s.values.tolist(),
+            "delta": float(s.delta),
+            "info_gain": float(s.info_gain),
+            "density": _float_out(s.density),
+            "provenance": dict(s.provenance),
+        }
+    return {
+        "format": FORMAT,
+        "schema_version": MODEL_SCHEMA_VERSION,
+        "library_version": __version__,
+        "params": det.get_params(),
+        "sigma_min": float(det.sigma_min_),
+        "n_dims": int(det.n_dims_),
+        "lengths": [int(v) for v in det.lengths_],
+        "training": {
+            "n_episodes": int(det.n_train_),
+            "n_candidates": int(det.n_candidates_),
+            "n_windows": int(det.n_windows_),
+            "fit_seconds": float(det.fit_seconds_),
+            "class_counts": dict(det.class_counts_),
+            "unlearned_classes": list(det.unlearned_classes_),
+        },
+        "classes": classes,
+    }
+
+
+def save_model(det, path: str | PathLike[str]) -> None:
+    """Write ``det`` to ``path`` as JSON; nothing is written if it fails."""
+    text = json.dumps(model_to_dict(det), indent=1, allow_nan=False)
+    with atomic_open(path, "w", encoding="utf-8") as fh:
+        fh.write(text + "\n")
+
+
+# ---------------------------------------------------------------- validation
+def _get(obj: dict, key: str, where: str) -> Any:
+    if not isinstance(obj, dict):
+        raise ModelError(f"{where}: expected an object, got {type(obj).__name__}")
+    if key not in obj:
+        raise ModelError(f"{where}: missing field {key!r}")
+    return obj[key]
+
+
+def _num(v: Any, where: str, *, finite: bool = True, allow_inf_str: bool = False) -> float:
+    if allow_inf_str and v == "inf":
+        return math.inf
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ModelError(f"{where}: expected a number, got {v!r}")
+    if finite and not math.isfinite(v):
+        raise ModelError(f"{where}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def _int(v: Any, where: str, minimum: int = 0) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
+        raise ModelError(f"{where}: expected an integer >= {minimum}, got {v!r}")
+    return int(v)
+
+
+def model_from_dict(data: Any, cls=None, where: str = "model"):
+    """Build a fitted detector from :func:`model_to_dict` output, validating everything."""
+    if cls is None:
+        from mtshapelets.detector import ShapeletEventDetector as cls
+    if not isinstance(data, dict):
+        raise ModelError(f"{where}: top level must be a JSON object")
+    if data.get("format") != FORMAT:
+        raise ModelError(f"{where}: not an mtshapelets model (format {data.get('format')!r})")
+    version = _get(data, "schema_version", where)
+    if version != MODEL_SCHEMA_VERSION:
+        raise ModelError(
+            f"{where}: schema_version {version!r} is not supported "
+            f"(this library reads version {MODEL_SCHEMA_VERSION})"
+        )
+    params = _get(data, "params", where)
+    if not isinstance(params, dict):
+        raise ModelError(f"{where}: 'params' must be an object")
+    valid = set(cls._param_names())
+    unknown = set(params) - valid
+    if unknown:
+        raise ModelError(f"{where}: unknown parameters {sorted(unknown)}")
+    det = cls(**params)
+    try:
+        det._validate_params()
+    except ValueError as exc:
+        raise ModelError(f"{where}: params: {exc}") from None
+    sigma_min = _num(_get(data, "sigma_min", where), f"{where}: sigma_min")
+    if sigma_min < 0:
+        raise ModelError(f"{where}: sigma_min must be >= 0, got {sigma_min}")
+    n_dims = _int(_get(data, "n_dims", where), f"{where}: n_dims", 1)
+    lengths = _get(data, "lengths", where)
+    if not isinstance(lengths, list) or not lengths:
+        raise ModelError(f"{where}: 'lengths' must be a non-empty list")
+    lengths = tuple(_int(v, f"{where}: lengths", 1) for v in lengths)
+    training = _get(data, "training", where)
+    if not isinstance(training, dict):
+        raise ModelError(f"{where}: 'training' must be an object")
+    classes = _get(data, "classes", where)
+    if not isinstance(classes, dict) or not classes:
+        raise ModelError(f"{where}: 'classes' must be a non-empty object")
+    shapelets = {}
+    for label, spec in classes.items():
+        w = f"{where}: class {label!r}"
+        dims = _get(spec, "dims", w)
+        if not isinstance(dims, list) or not dims:
+            raise ModelError(f"{w}: 'dims' must be a non-empty list")
+        dims_t = tuple(_int(d, f"{w}: dims", 0) for d in dims)
+        if max(dims_t) >= n_dims or len(set(dims_t)) != len(dims_t):
+            raise ModelError(f"{w}: dims {dims_t} invalid for n_dims={n_dims}")
+        length = _int(_get(spec, "length", w), f"{w}: length", 1)
+        values = _get(spec, "values", w)
+        if not isinstance(values, list) or len(values) != length:
+            raise ModelError(f"{w}: 'values' must be a list of {length} rows")
+        for r, row in enumerate(values):
+            if not isinstance(row, list) or len(row) != len(dims_t):
+                raise ModelError(f"{w}: values row {r} must hold {len(dims_t)} numbers")
+            for v in row:
+                _num(v, f"{w}: values row {r}")
+        provenance = spec.get("provenance", {})
+        if not isinstance(provenance, dict):
+            raise ModelError(f"{w}: 'provenance' must be an object")
+        shapelets[str(label)] = Shapelet(
+            label=str(label),
+            values=np.array(values, dtype=np.float64).reshape(length, len(dims_t)),
+            dims=dims_t,
+            delta=_num(_get(spec, "delta", w), f"{w}: delta"),
+            info_gain=_num(_get(spec, "info_gain", w), f"{w}: info_gain"),
+            density=_num(_get(spec, "density", w), f"{w}: density", finite=False,
+                         allow_inf_str=True),
+            provenance=provenance,
+        )
+    det.classes_ = tuple(sorted(shapelets))
+    det.shapelets_ = {c: shapelets[c] for c in det.classes_}
+    det.sigma_min_ = sigma_min
+    det.n_dims_ = n_dims
+    det.lengths_ = lengths
+    det.n_candidates_ = _int(training.get("n_candidates", 0), f"{where}: n_candidates")
+    det.n_windows_ = _int(training.get("n_windows", 0), f"{where}: n_windows")
+    det.n_train_ = _int(training.get("n_episodes", 0), f"{where}: n_episodes")
+    det.fit_seconds_ = _num(training.get("fit_seconds", 0.0), f"{where}: fit_seconds")
+    counts = training.get("class_counts", {})
+    if not isinstance(counts, dict):
+        raise ModelError(f"{where}: 'class_counts' must be an object")
+    det.class_counts_ = {str(k): _int(v, f"{where}: class_counts") for k, v in counts.items()}
+    unlearned = training.get("unlearned_classes", [])
+    if not isinstance(unlearned, list):
+        raise ModelError(f"{where}: 'unlearned_classes' must be a list")
+    det.unlearned_classes_ = tuple(str(v) for v in unlearned)
+    return det
+
+
+def load_model(path: str | PathLike[str], cls=None):
+    """Read and validate a model JSON file."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ModelError(f"{p}: not a UTF-8 text file") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ModelError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except RecursionError:
+        raise ModelError(f"{p}: JSON nested too deeply") from None
+    return model_from_dict(data, cls, where=str(p))

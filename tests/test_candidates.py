@@ -1,0 +1,88 @@
+"""Candidate extraction (Alg. 5) and leader clustering (Alg. 6)."""
+
+import numpy as np
+import pytest
+from conftest import random_series
+
+import mtshapelets as mts
+import naive
+from mtshapelets._bank import SeriesBank
+from mtshapelets.candidates import class_candidates, extrema_indices, leader_cluster
+
+
+def test_extrema_match_scipy_twin(rng):
+    for _ in range(20):
+        x = random_series(rng, int(rng.integers(2, 300)), 1)[:, 0]
+        w = int(rng.integers(1, 30))
+        assert extrema_indices(x, w).tolist() == naive.extrema(x, w)
+
+
+def test_extrema_of_known_signal():
+    x = np.zeros(40)
+    x[20] = 5.0  # a spike: max of x at 20; diff max at 20 (rise), diff min at 21 (fall)
+    assert extrema_indices(x, 5).tolist() == [20, 21]
+
+
+def test_clustering_finds_constructed_clusters(rng):
+    tt = np.linspace(0, 2 * np.pi, 20)
+    base = [np.sin(tt), -np.sin(tt), np.cos(2 * tt)]
+    zb = [mts.znorm(b, 0.1) for b in base]
+    assert min(np.abs(zb[i] - zb[j]).mean() for i in range(3) for j in range(i)) > 1.0
+    cands, truth = [], []
+    for _ in range(30):
+        c = int(rng.integers(0, 3))
+        w = base[c] + rng.normal(0, 0.05, 20)
+        cands.append(mts.znorm(w, 0.1)[None, :])
+        truth.append(c)
+    cands = np.array(cands)
+    kept = leader_cluster(cands, d_max=0.5, sigma_min=0.1)
+    assert sorted(truth[i] for i in kept) == sorted(set(truth))  # one per cluster
+    assert kept.tolist() == naive.leader_cluster(list(cands), 0.5, 0.1)
+
+
+def test_clustering_keeps_the_1nn_of_the_mean_not_the_leader():
+    # members at -0.2, 0, +0.2 offsets of a shape: the leader is the first (edge) one,
+    # the 1-NN of the mean is the middle one.
+    shape = np.r_[np.zeros(5), np.ones(5)]
+    members = [shape + np.r_[np.zeros(5), np.full(5, e)] for e in (0.6, 0.0, 0.3)]
+    cands = np.array([[mts.znorm(m, 0.01)] for m in members])
+    kept = leader_cluster(cands, d_max=2.0, sigma_min=0.01)
+    centre = mts.znorm(np.mean(cands[:, 0], axis=0), 0.01)
+    dists = [np.abs(c[0] - centre).mean() for c in cands]
+    assert kept.tolist() == [int(np.argmin(dists))]
+    assert kept.tolist() != [0]
+
+
+@pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
+def test_clustering_matches_naive_on_random(rng, metric):
+    for _ in range(5):
+        k, length = int(rng.integers(1, 4)), int(rng.integers(2, 12))
+        raw = rng.normal(size=(int(rng.integers(1, 40)), k, length)).cumsum(axis=2)
+        cands = np.array([[mts.znorm(ch, 0.3) for ch in c] for c in raw])
+        d_max = float(rng.uniform(0.2, 1.2))
+        assert leader_cluster(cands, d_max, 0.3, metric).tolist() == naive.leader_cluster(
+            list(cands), d_max, 0.3, metric
+        )
+
+
+def test_class_candidates_windows_centred_and_clipped(rng):
+    series = [random_series(rng, 60, 2), random_series(rng, 30, 2)]
+    bank = SeriesBank(series, 0.2)
+    dims = np.array([0, 1])
+    ex = {(e, x): extrema_indices(series[e][:, x], 4) for e in range(2) for x in range(2)}
+    cs = class_candidates(bank, np.array([0, 1]), dims, 11, ex, None, False)
+    for e in range(2):
+        centres = sorted(set(ex[(e, 0)].tolist()) | set(ex[(e, 1)].tolist()))
+        starts = sorted({min(max(c - 5, 0), len(series[e]) - 11) for c in centres})
+        assert cs.starts[cs.episodes == e].tolist() == starts
+    i = 3
+    e, s = cs.episodes[i], cs.starts[i]
+    for xi in range(2):
+        np.testing.assert_allclose(cs.values[i, xi], mts.znorm(series[e][s:s + 11, xi], 0.2))
+
+
+def test_no_pruning_gives_every_window(rng):
+    series = [random_series(rng, 25, 1), random_series(rng, 8, 1), random_series(rng, 5, 1)]
+    bank = SeriesBank(series, 0.2)
+    cs = class_candidates(bank, np.array([0, 1, 2]), np.array([0]), 6, None, None, False)
+    assert cs.values.shape[0] == 20 + 3 + 0

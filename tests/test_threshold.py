@@ -1,0 +1,104 @@
+"""Alg. 3 (KDE threshold, information gain) against brute force and by hand."""
+
+import math
+
+import numpy as np
+import pytest
+
+import naive
+from mtshapelets.threshold import information_gain, train_threshold
+
+
+def test_separable_threshold_lies_between_classes_with_full_gain():
+    d = [0.10, 0.12, 0.15, 0.11, 0.80, 0.90, 0.85, 1.00]
+    y = [1, 1, 1, 1, 0, 0, 0, 0]
+    t = train_threshold(d, y)
+    assert t.kind == "kde"
+    assert 0.15 < t.delta < 0.80
+    assert t.info_gain == pytest.approx(1.0)
+    # at delta the two weighted densities are equal (P_c = 0.5)
+    from scipy.stats import gaussian_kde
+
+    fp, fn = gaussian_kde(np.array(d[:4])), gaussian_kde(np.array(d[4:]))
+    assert fp(t.delta)[0] == pytest.approx(fn(t.delta)[0], rel=1e-6)
+    assert t.density == pytest.approx(fp(t.delta)[0], rel=1e-9)
+
+
+def test_negative_density_option():
+    d = [0.10, 0.12, 0.15, 0.11, 0.80, 0.90, 0.85, 1.00]
+    y = [1, 1, 1, 1, 0, 0, 0, 0]
+    from scipy.stats import gaussian_kde
+
+    t = train_threshold(d, y, tie_density="negative")
+    assert t.density == pytest.approx(gaussian_kde(np.array(d[4:]))(t.delta)[0], rel=1e-9)
+
+
+def test_information_gain_by_hand():
+    # 2 pos + 2 neg, split puts (pos, pos, neg) left: H = 1 - 3/4 * H(2/3)
+    h23 = -(2 / 3 * math.log2(2 / 3) + 1 / 3 * math.log2(1 / 3))
+    assert information_gain([0.1, 0.2, 0.3, 0.9], [1, 1, 0, 0], 0.5) == pytest.approx(
+        1 - 0.75 * h23
+    )
+    assert information_gain([0.1, 0.2], [1, 1], 0.15) == 0.0
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_matches_brute_force_on_overlapping_data(seed):
+    rng = np.random.default_rng(seed)
+    n_pos, n_neg = int(rng.integers(3, 40)), int(rng.integers(3, 80))
+    pos = rng.normal(rng.uniform(0.2, 0.5), rng.uniform(0.02, 0.2), n_pos)
+    neg = rng.normal(rng.uniform(0.3, 0.9), rng.uniform(0.02, 0.3), n_neg)
+    d = np.abs(np.r_[pos, neg])
+    y = np.r_[np.ones(n_pos, bool), np.zeros(n_neg, bool)]
+    perm = rng.permutation(len(d))
+    d, y = d[perm], y[perm]
+    ref = naive.threshold(d, y)
+    got = train_threshold(d, y)
+    if ref is None:
+        assert got.kind == "no-crossing"
+        return
+    assert got.kind == "kde"
+    assert got.info_gain == pytest.approx(ref[1], abs=1e-12)
+    assert naive.info_gain(d, y, got.delta) == pytest.approx(got.info_gain, abs=1e-12)
+    if not np.isclose(got.delta, ref[0], atol=1e-7):
+        # several crossings with the same gain: the lower density must win
+        assert got.density <= ref[2] + 1e-12
+
+
+def test_one_positive_episode_still_gives_threshold():
+    d = [0.05, 0.7, 0.8, 0.9, 0.75]
+    y = [1, 0, 0, 0, 0]
+    t = train_threshold(d, y)
+    assert t.kind == "degenerate"
+    assert t.delta == pytest.approx((0.05 + 0.7) / 2)
+    assert t.info_gain == pytest.approx(information_gain(d, y, t.delta))
+    assert t.info_gain > 0.7
+
+
+def test_all_distances_equal():
+    t = train_threshold([0.3] * 6, [1, 1, 1, 0, 0, 0])
+    assert t.kind == "degenerate"
+    assert t.info_gain == 0.0
+    assert math.isfinite(t.delta)
+
+
+def test_no_negatives_and_no_positives():
+    t = train_threshold([0.1, 0.2, 0.3], [1, 1, 1])
+    assert math.isfinite(t.delta) and t.info_gain == 0.0
+    t = train_threshold([0.1, 0.2, 0.3], [0, 0, 0])
+    assert math.isfinite(t.delta) and t.info_gain == 0.0
+
+
+def test_infinite_distances_count_as_far():
+    d = [0.1, 0.12, 0.11, np.inf, 0.9, 0.95, 0.92]
+    y = [1, 1, 1, 1, 0, 0, 0]
+    t = train_threshold(d, y)
+    assert 0.12 < t.delta < 0.9
+    assert t.info_gain == pytest.approx(information_gain(d, y, t.delta))
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="equal"):
+        train_threshold([0.1, 0.2], [1])
+    with pytest.raises(ValueError, match="NaN"):
+        train_threshold([0.1, np.nan], [1, 0])
