@@ -18,10 +18,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import argrelextrema
 
 from mtshapelets._bank import SeriesBank
 from mtshapelets._kernels import cluster as _kc
+from mtshapelets._kernels import extrema as _ke
 from mtshapelets._kernels import windows as _kw
 
 __all__ = ["PRUNING", "CandidateSet", "class_candidates", "extrema_indices", "leader_cluster"]
@@ -49,18 +49,12 @@ def extrema_indices(x: np.ndarray, w_ext: int) -> np.ndarray:
     >>> extrema_indices(x, w_ext=2).tolist()
     [3, 4, 7, 8]
     """
-    x = np.asarray(x, dtype=np.float64)
+    x = np.ascontiguousarray(np.asarray(x, dtype=np.float64))
+    if x.ndim != 1:
+        raise ValueError(f"extrema_indices expects a 1-D series, got shape {x.shape}")
     if w_ext < 1:
         raise ValueError(f"w_ext must be >= 1, got {w_ext}")
-    parts = [
-        argrelextrema(x, np.greater, order=w_ext)[0],
-        argrelextrema(x, np.less, order=w_ext)[0],
-    ]
-    if x.shape[0] > 1:
-        dx = np.diff(x)
-        parts.append(argrelextrema(dx, np.greater, order=w_ext)[0] + 1)
-        parts.append(argrelextrema(dx, np.less, order=w_ext)[0] + 1)
-    return np.unique(np.concatenate(parts)).astype(np.int64)
+    return _ke.extrema_centres(x, int(w_ext))
 
 
 def leader_cluster(

@@ -287,7 +287,7 @@ class Dataset(Sequence[Episode]):
         return sum(ep.n_samples for ep in self._episodes) / self.rate
 
     def event_counts(self) -> dict[str, int]:
-        """Number of labelled occurrences per class (sorted by class)."""
+        """Count the labelled occurrences of each class (sorted by class)."""
         counts = dict.fromkeys(self.classes, 0)
         for ep in self._episodes:
             for lab, idx in ep.events.items():

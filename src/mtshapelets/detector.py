@@ -67,7 +67,9 @@ def _check_int(name: str, value: object, minimum: int) -> int:
 
 def _as_series_list(series_list: object, what: str = "series") -> list[np.ndarray]:
     if isinstance(series_list, np.ndarray) and series_list.ndim == 2:
-        raise DataError(f"{what} must be a list of (n, D) arrays; got one array of {series_list.shape}")
+        raise DataError(
+            f"{what} must be a list of (n, D) arrays; got one array of {series_list.shape}"
+        )
     out = []
     for i, s in enumerate(series_list):  # type: ignore[union-attr]
         out.append(_check_series(s, f"{what} {i}"))
@@ -387,9 +389,9 @@ class ShapeletEventDetector(ParamsMixin):
                     rank = (di, li, cand)
                     cur = best.get(c)
                     g, e = float(gain[r]), float(dens[r])  # dens: log density
-                    if cur is not None and not (
-                        g > cur.ig or (g == cur.ig and (e < cur.dens or (e == cur.dens and rank < cur.rank)))
-                    ):
+                    # higher gain, then lower density, then earlier in Alg. 1's order
+                    key = (g, -e, _neg(rank))
+                    if cur is not None and key <= (cur.ig, -cur.dens, _neg(cur.rank)):
                         continue
                     cs = sets[c]
                     shp = Shapelet(
@@ -471,7 +473,7 @@ class ShapeletEventDetector(ParamsMixin):
         ]
 
     def stream(self):
-        """A :class:`~mtshapelets.StreamingDetector` for online detection with this model."""
+        """Return a :class:`~mtshapelets.StreamingDetector` running this model online."""
         self._check_fitted()
         from mtshapelets.streaming import StreamingDetector
 
@@ -485,7 +487,7 @@ class ShapeletEventDetector(ParamsMixin):
 
     # ------------------------------------------------------------ persistence
     def to_dict(self) -> dict[str, Any]:
-        """The fitted model as a JSON-ready dict (see :mod:`mtshapelets.model_io`)."""
+        """Return the fitted model as a JSON-ready dict (see :mod:`mtshapelets.model_io`)."""
         self._check_fitted()
         from mtshapelets.model_io import model_to_dict
 
@@ -504,6 +506,10 @@ class ShapeletEventDetector(ParamsMixin):
         from mtshapelets.model_io import load_model
 
         return load_model(path, cls)
+
+
+def _neg(rank: tuple[int, ...]) -> tuple[int, ...]:
+    return tuple(-v for v in rank)
 
 
 def _check_labels(lab: object, i: int) -> Iterable[str]:

@@ -27,6 +27,7 @@ Conventions
 from __future__ import annotations
 
 from fractions import Fraction
+from functools import lru_cache
 
 import numpy as np
 from scipy import signal
@@ -318,14 +319,22 @@ def _edge_pad(x: np.ndarray, pad: int, fit: int) -> np.ndarray:
     return out
 
 
-def _resample_poly(
-    x: np.ndarray, up: int, down: int, f_pass: float, f_stop: float, rate_in: float, n_out: int
-) -> np.ndarray:
+@lru_cache(maxsize=32)
+def _poly_filter(up: int, down: int, f_pass: float, f_stop: float, rate_in: float) -> np.ndarray:
+    """Anti-aliasing FIR at ``rate_in * up`` Hz (memoised: a pure function of its arguments)."""
     fs_up = rate_in * up
     width = (f_stop - f_pass) / (fs_up / 2.0)
     numtaps, beta = _kaiser_design(width)
-    cutoff = 0.5 * (f_pass + f_stop)
-    h = signal.firwin(numtaps, cutoff, window=("kaiser", beta), fs=fs_up)
+    h = signal.firwin(numtaps, 0.5 * (f_pass + f_stop), window=("kaiser", beta), fs=fs_up)
+    h.setflags(write=False)
+    return h
+
+
+def _resample_poly(
+    x: np.ndarray, up: int, down: int, f_pass: float, f_stop: float, rate_in: float, n_out: int
+) -> np.ndarray:
+    h = _poly_filter(up, down, f_pass, f_stop, rate_in)
+    numtaps = h.size
     # pad by a multiple of `down` input samples so the output grid stays aligned
     half_in = (numtaps // 2) // up + -(-down // up) + 1
     m = -(-half_in // down)

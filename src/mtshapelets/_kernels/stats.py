@@ -90,7 +90,9 @@ def znorm_1d(w: np.ndarray, sigma_min: float) -> np.ndarray:
 
 
 @njit(**NJIT_FLAGS)
-def max_window_std(data: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, length: int) -> float:
+def max_window_std(
+    data: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, length: int
+) -> float:
     """Largest std of any window of ``length`` in any dimension of the bank."""
     best = -1.0
     for e in range(offsets.shape[0]):

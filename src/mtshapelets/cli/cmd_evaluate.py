@@ -1,0 +1,142 @@
+"""``mtshapelets evaluate``: cross-validated event detection (Table I).
+
+Prints the per-class table on stdout, one progress line per fold on stderr,
+and with ``--json OUT`` writes the SPEC §5.1 document (only when everything
+succeeded; the file appears whole or not at all).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from mtshapelets.cli._params import add_learning_arguments, learning_params, positive_int
+
+HELP = "cross-validate event detection on a data set and print Table I"
+
+
+def _folds(text: str) -> int:
+    value = positive_int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"needs at least 2 folds, got {text!r}")
+    return value
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number between 0 and 1, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the arguments of ``evaluate``."""
+    parser.add_argument("data", metavar="DATA", help="data set (db.csv) with event times")
+    split = parser.add_mutually_exclusive_group()
+    split.add_argument(
+        "--folds",
+        type=_folds,
+        metavar="K",
+        help="k-fold cross-validation over shuffled episodes (default 10)",
+    )
+    split.add_argument(
+        "--train-fraction",
+        type=_fraction,
+        metavar="F",
+        help="instead of folds: one split with this share of episodes for training",
+    )
+    parser.add_argument(
+        "--seed", type=_seed, default=0, metavar="S", help="seed of the shuffle (default 0)"
+    )
+    parser.add_argument(
+        "--min-class-episodes",
+        type=_count,
+        default=3,
+        metavar="N",
+        help="with --train-fraction: each class is in at least N training episodes "
+        "(or all of its episodes) (default 3; 0: plain random split)",
+    )
+    parser.add_argument(
+        "--format",
+        choices=("text", "markdown"),
+        default="text",
+        help="table format on stdout (default text)",
+    )
+    parser.add_argument(
+        "--json", metavar="OUT", help="also write the results as JSON (SPEC §5.1) to OUT"
+    )
+    add_learning_arguments(parser)
+
+
+def _load_dataset(path: str) -> Any:
+    from mtshapelets.io.dbcsv import load_db_csv
+
+    return load_db_csv(path)
+
+
+def _detector_factory() -> Any:
+    from mtshapelets.detector import ShapeletEventDetector
+
+    return ShapeletEventDetector
+
+
+def _progress(line: str) -> None:
+    sys.stderr.write(f"evaluate: {line}\n")
+    sys.stderr.flush()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``evaluate``; return the exit status."""
+    from mtshapelets._atomic import atomic_open
+    from mtshapelets.evaluation import cross_validate
+
+    if args.json is not None:
+        out_dir = Path(args.json).parent
+        if not out_dir.is_dir():  # fail before the long run, not after it
+            raise FileNotFoundError(f"output directory does not exist: {out_dir}")
+    dataset = _load_dataset(args.data)
+    _progress(f"{len(dataset)} episodes, classes {', '.join(dataset.classes) or '(none)'}")
+    result = cross_validate(
+        dataset,
+        learning_params(args),
+        folds=args.folds,
+        train_fraction=args.train_fraction,
+        seed=args.seed,
+        min_class_episodes=args.min_class_episodes,
+        progress=_progress,
+        detector_factory=_detector_factory(),
+    )
+    sys.stdout.write(result.table(fmt=args.format) + "\n")
+    sys.stdout.flush()
+    if args.json is not None:
+        doc = json.dumps(result.to_json_dict(), indent=2, allow_nan=False)
+        with atomic_open(args.json, "w", encoding="utf-8") as fh:
+            fh.write(doc + "\n")
+        _progress(f"wrote {args.json}")
+    return 0

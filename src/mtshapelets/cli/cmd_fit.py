@@ -1,0 +1,46 @@
+"""``mtshapelets fit DATA -o MODEL.json``: learn a model from a db.csv file."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from mtshapelets.cli._common import check_output_path, load_dataset, stderr_progress
+from mtshapelets.cli._params import add_learning_arguments, learning_params
+
+HELP = "learn one shapelet per event class from a db.csv file and save the model as JSON"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the options of ``fit``."""
+    parser.add_argument("data", metavar="DATA", help="training data (db.csv format)")
+    parser.add_argument("-o", "--output", required=True, metavar="MODEL.json",
+                        help="where to write the fitted model")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    add_learning_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Fit and save; print a one-line summary per class."""
+    from mtshapelets.detector import ShapeletEventDetector
+
+    check_output_path(args.output)
+    progress = stderr_progress(args.quiet)
+    ds = load_dataset(args.data)
+    if progress:
+        progress(f"loaded {len(ds)} episodes, classes {', '.join(ds.classes)}")
+    det = ShapeletEventDetector(**learning_params(args))
+    det.fit(ds.series, ds.labels, progress=progress)
+    det.save(args.output)
+    for c in det.classes_:
+        s = det.shapelets_[c]
+        dims = ",".join(ds.dim_names[d] for d in s.dims)
+        print(f"{c:20s} length {s.length:3d}  dims {dims:8s} delta {s.delta:.4f}  "
+              f"IG {s.info_gain:.4f}")
+    for c in det.unlearned_classes_:
+        print(f"{c:20s} not learned (its episodes are shorter than every candidate length)")
+    sys.stderr.write(
+        f"fitted {len(det.classes_)} classes from {det.n_candidates_} candidates in "
+        f"{det.fit_seconds_:.2f} s (sigma_min {det.sigma_min_:.4g}); wrote {args.output}\n"
+    )
+    return 0

@@ -1,0 +1,339 @@
+"""Running a detector over evaluation splits (k-fold or one train fraction).
+
+Every fold builds a fresh detector from the same parameters, fits it on the
+training episodes only (so an estimated ``sigma_min`` never sees the test
+data), times the fit, and scores detection on the test episodes.  The counts
+of all folds are summed per class before precision and recall are taken, as
+in Eq. 8-9 over the whole data set.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mtshapelets.errors import MtsError
+from mtshapelets.evaluation.metrics import (
+    ClassMetrics,
+    EvaluationResult,
+    _score,
+    check_event_times,
+)
+from mtshapelets.evaluation.splits import kfold_indices, train_test_indices
+
+__all__ = ["CrossValidationResult", "FoldResult", "cross_validate"]
+
+#: detector parameters that change how fast, not what, a model learns
+_EXECUTION_PARAMS = frozenset({"n_jobs"})
+
+
+@dataclass(frozen=True)
+class FoldResult:
+    """One fold: what was trained on, how long it took, how it scored.
+
+    Parameters
+    ----------
+    index : int
+        Fold number, from 0.
+    train, test : tuple of int
+        Indices of the training and test episodes in the data set.
+    fit_seconds : float
+        Wall time of ``fit`` alone.
+    n_candidates : int
+        Candidates that reached Alg. 2 (``det.n_candidates_``).
+    sigma_min : float or None
+        The ``sigma_min`` the fitted detector used (``det.sigma_min_``).
+    evaluation : EvaluationResult
+        Detection metrics on the test episodes.
+    """
+
+    index: int
+    train: tuple[int, ...]
+    test: tuple[int, ...]
+    fit_seconds: float
+    n_candidates: int
+    sigma_min: float | None
+    evaluation: EvaluationResult
+
+
+@dataclass(frozen=True)
+class CrossValidationResult:
+    """Metrics of a detector over all folds of a split.
+
+    Parameters
+    ----------
+    params : dict
+        The detector's parameters (without execution-only ones like ``n_jobs``).
+    split : dict
+        ``{"folds": K, "seed": S}`` or ``{"train_fraction": F, "seed": S}``.
+    folds : tuple of FoldResult
+        The folds, in order.
+    """
+
+    params: dict[str, Any]
+    split: dict[str, Any]
+    folds: tuple[FoldResult, ...]
+
+    @property
+    def fit_seconds(self) -> list[float]:
+        """Wall time of ``fit`` per fold."""
+        return [f.fit_seconds for f in self.folds]
+
+    @property
+    def mean_fit_seconds(self) -> float:
+        """Mean wall time of ``fit`` over folds."""
+        return float(np.mean(self.fit_seconds))
+
+    @property
+    def candidates(self) -> float:
+        """Mean number of candidates that reached Alg. 2, over folds."""
+        return float(np.mean([f.n_candidates for f in self.folds]))
+
+    @property
+    def evaluation(self) -> EvaluationResult:
+        """The counts of all folds' test episodes summed per class."""
+        return EvaluationResult.sum([f.evaluation for f in self.folds])
+
+    @property
+    def classes(self) -> dict[str, ClassMetrics]:
+        """Per-class metrics summed over folds, sorted by label."""
+        return self.evaluation.classes
+
+    @property
+    def average(self) -> dict[str, float]:
+        """Unweighted means over classes (the "average" row of Table I)."""
+        return self.evaluation.average
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """Return the ``evaluate --json`` document of SPEC §5.1.
+
+        Keys: ``params``, ``split``, ``fit_seconds`` (one per fold),
+        ``candidates`` (mean per fold, a float), ``classes`` (label ->
+        ``events``, ``tp``, ``fp``, ``fn``, ``precision``, ``recall``,
+        ``delta_time_s``) and ``average`` (``precision``, ``recall``,
+        ``delta_time_s``).  Undefined values are ``None`` (JSON ``null``).
+        """
+        ev = self.evaluation.to_dict()
+        return {
+            "params": dict(self.params),
+            "split": dict(self.split),
+            "fit_seconds": [float(s) for s in self.fit_seconds],
+            "candidates": self.candidates,
+            "classes": ev["classes"],
+            "average": ev["average"],
+        }
+
+    def describe(self) -> str:
+        """One line saying what was run: split, fit time, candidates, parameters."""
+        if "folds" in self.split:
+            what = f"{self.split['folds']}-fold cross-validation"
+        else:
+            what = f"train fraction {self.split['train_fraction']:g}"
+        params = ", ".join(f"{k}={v}" for k, v in self.params.items())
+        used = [f.sigma_min for f in self.folds if f.sigma_min is not None]
+        sigma = ""
+        if used and self.params.get("sigma_min") is None:
+            lo, hi = f"{min(used):.3g}", f"{max(used):.3g}"
+            sigma = f", sigma_min estimated {lo}" + (f"..{hi}" if hi != lo else "")
+        return (
+            f"{what} (seed {self.split['seed']}): fit {self.mean_fit_seconds:.3g} s and "
+            f"{self.candidates:,.0f} candidates per fold{sigma}; {params}"
+        )
+
+    def table(self, fmt: str = "text", caption: bool = True) -> str:
+        """Table I of the summed counts, with :meth:`describe` as caption."""
+        from mtshapelets.evaluation.tables import metrics_table
+
+        ev = self.evaluation
+        return metrics_table(
+            ev.classes.values(), ev.average, fmt=fmt, caption=self.describe() if caption else None
+        )
+
+
+def _json_value(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, tuple):
+        return list(v)
+    return v
+
+
+def _with_context(exc: BaseException, where: str) -> BaseException:
+    """Return the same kind of error with ``where`` in front of its message."""
+    try:
+        new = type(exc)(f"{where}: {exc}")
+    except Exception:  # an exception type with an unusual constructor
+        return exc
+    return new
+
+
+def _default_factory() -> Callable[..., Any]:
+    from mtshapelets.detector import ShapeletEventDetector
+
+    return ShapeletEventDetector
+
+
+def _run_fold(
+    factory: Callable[..., Any],
+    params: Mapping[str, Any],
+    dataset: Any,
+    train: np.ndarray,
+    test: np.ndarray,
+    index: int,
+    n_folds: int,
+) -> tuple[FoldResult, dict[str, Any]]:
+    """Fit on ``train``, time it, score on ``test`` (runs in a worker too)."""
+    where = f"fold {index + 1}/{n_folds}"
+    train_ds = dataset.subset(train)
+    test_ds = dataset.subset(test)
+    det = factory(**params)
+    t0 = time.perf_counter()
+    try:
+        det.fit(train_ds.series, train_ds.labels)
+    except (MtsError, ValueError) as exc:
+        raise _with_context(exc, where) from exc
+    fit_seconds = time.perf_counter() - t0
+    evaluation = _score(det, test_ds)  # the whole data set was checked once
+    sigma = getattr(det, "sigma_min_", None)
+    fold = FoldResult(
+        index=index,
+        train=tuple(int(i) for i in train),
+        test=tuple(int(i) for i in test),
+        fit_seconds=float(fit_seconds),
+        n_candidates=int(det.n_candidates_),
+        sigma_min=None if sigma is None else float(sigma),
+        evaluation=evaluation,
+    )
+    used = det.get_params() if hasattr(det, "get_params") else dict(params)
+    return fold, used
+
+
+def cross_validate(
+    dataset: Any,
+    params: Mapping[str, Any] | None = None,
+    *,
+    folds: int | None = None,
+    train_fraction: float | None = None,
+    seed: int = 0,
+    min_class_episodes: int = 3,
+    n_jobs: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    detector_factory: Callable[..., Any] | None = None,
+) -> CrossValidationResult:
+    """Evaluate event detection with k-fold cross-validation or one train fraction.
+
+    Parameters
+    ----------
+    dataset : Dataset
+        Episodes with event times.
+    params : mapping, optional
+        Parameters of the detector (``sl_max``, ``d_max``, ...); missing ones
+        take the detector's defaults.
+    folds : int, optional
+        Number of folds ``K >= 2`` over shuffled episodes (default 10 when
+        ``train_fraction`` is not given).
+    train_fraction : float, optional
+        Instead of folds, one split with this share of episodes for training
+        (Table II uses 0.1 and 0.9), see :func:`train_test_indices`.
+    seed : int, default 0
+        Seed of the shuffle.
+    min_class_episodes : int, default 3
+        With ``train_fraction``: each class is in at least this many training
+        episodes (or all of its episodes, if it has fewer).
+    n_jobs : int, optional
+        Folds run in parallel in this many worker processes (joblib, ``-1``:
+        one per core); ``None`` or 1 runs them here, one after another.
+        Results are the same for any value; only ``fit_seconds`` reflect the
+        load.
+    progress : callable, optional
+        Called with one line of text after each fold (the CLI prints it on
+        stderr); the library never prints.
+    detector_factory : callable, optional
+        Builds a detector from ``**params``; default
+        :class:`~mtshapelets.ShapeletEventDetector`.  Must be picklable for
+        ``n_jobs > 1``.
+
+    Returns
+    -------
+    CrossValidationResult
+        Fold-wise fit times and candidate counts, and per-class counts summed
+        over all folds' test episodes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mtshapelets.dataset import Dataset, Episode
+    >>> rng = np.random.default_rng(0)
+    >>> def episode(i):
+    ...     x = rng.normal(0, 0.05, size=(80, 2))
+    ...     if i % 2:
+    ...         x[30:42, 1] += 5 * np.hanning(12)
+    ...     return Episode(x, events={"bump": [36]} if i % 2 else {})
+    >>> ds = Dataset([episode(i) for i in range(12)], dim_names=("x", "z"))
+    >>> cv = cross_validate(ds, {"sl_max": 12, "n_lengths": 1, "w_ext": 5}, folds=2)
+    >>> len(cv.fit_seconds), cv.split, cv.classes["bump"].recall
+    (2, {'folds': 2, 'seed': 0}, 1.0)
+    >>> cv.classes["bump"].delta_time_s <= 2 / ds.rate  # within 2 samples
+    True
+    >>> print(cv.table(caption=False).splitlines()[0])
+    label    number   prec  recall  Δ time [s]
+    """
+    if folds is not None and train_fraction is not None:
+        raise ValueError("give either folds or train_fraction, not both")
+    check_event_times(dataset)
+    n = len(dataset)
+    if train_fraction is not None:
+        train, test = train_test_indices(
+            dataset.labels, train_fraction, seed, min_class_episodes=min_class_episodes
+        )
+        splits = [(train, test)]
+        split: dict[str, Any] = {"train_fraction": float(train_fraction), "seed": int(seed)}
+    else:
+        k = 10 if folds is None else folds
+        splits = kfold_indices(n, k, seed)
+        split = {"folds": int(k), "seed": int(seed)}
+    if n_jobs is not None and (
+        isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0 or n_jobs < -1
+    ):
+        raise ValueError(f"n_jobs must be None, -1 or a positive integer, got {n_jobs!r}")
+    factory = detector_factory if detector_factory is not None else _default_factory()
+    params = dict(params or {})
+    n_folds = len(splits)
+    tasks = [(factory, params, dataset, tr, te, i, n_folds) for i, (tr, te) in enumerate(splits)]
+    if n_jobs is None or n_jobs == 1 or n_folds == 1:
+        outputs: Any = (_run_fold(*t) for t in tasks)
+    else:
+        try:
+            from joblib import Parallel, delayed
+        except ImportError:  # pragma: no cover - joblib ships with the sweep extra
+            raise ImportError(
+                f"n_jobs={n_jobs} runs folds in parallel and needs joblib: "
+                "pip install 'mtshapelets[sweep]' (or use n_jobs=None)"
+            ) from None
+        outputs = Parallel(n_jobs=n_jobs, backend="loky", return_as="generator")(
+            delayed(_run_fold)(*t) for t in tasks
+        )
+    results: list[FoldResult] = []
+    used: dict[str, Any] | None = None
+    for fold, fold_params in outputs:
+        results.append(fold)
+        used = used or fold_params
+        if progress is not None:
+            ev = fold.evaluation
+            progress(
+                f"fold {fold.index + 1}/{n_folds}: fit {fold.fit_seconds:.2f} s, "
+                f"{fold.n_candidates} candidates, {len(fold.train)} train / "
+                f"{len(fold.test)} test episodes, avg prec {_fmt(ev.average['precision'])} "
+                f"recall {_fmt(ev.average['recall'])}"
+            )
+    assert used is not None  # there is always at least one fold
+    clean = {k: _json_value(v) for k, v in used.items() if k not in _EXECUTION_PARAMS}
+    return CrossValidationResult(params=clean, split=split, folds=tuple(results))
+
+
+def _fmt(x: float) -> str:
+    return "n/a" if np.isnan(x) else f"{x:.3f}"

@@ -1,0 +1,412 @@
+"""One simulated recording: parameters, physics, sensor, pipeline and labels.
+
+:func:`simulate_recording` draws every physical parameter of one recording
+of a given kind, integrates the physics at the sensor's rate, reads the
+sensor, runs the paper's pipeline (motion frame, anti-aliased downsampling
+to 25 Hz) and marks each event where a human labeller would: step-like
+events (touch-down, release, start and end of a slide) where a quarter of
+the step is done, i.e. where the change first becomes visible; an impact
+on the box and the catch on a screw at their force peak; a slow change of
+the normal force on a tilted table where 90 % of the change is done, just
+before the stop, where it is unmistakable.  Each mark gets the labeller's
+click jitter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mtshapelets.preprocessing import resample, to_motion_frame
+from mtshapelets.simulation import physics
+from mtshapelets.simulation.physics import GRAVITY
+from mtshapelets.simulation.scenario import Scenario
+from mtshapelets.simulation.sensor import SensorModel, rot_z
+from mtshapelets.simulation.trajectory import (
+    Phases,
+    cruise,
+    hold,
+    minimum_jerk,
+    sample_segments,
+)
+
+__all__ = ["Recording", "RecordingTruth", "simulate_recording"]
+
+#: Peak contact force (N) the parameters of a recording are drawn to stay under (§III-A).
+MAX_FORCE = 9.7
+#: Minimum spacing of screws along the path (m).
+SCREW_SPACING = 0.1
+#: Path travelled after motion onset before the first event may happen (m).
+EVENT_START_MARGIN = 0.05
+#: Path left before the stop after the last event (m).
+EVENT_END_MARGIN = 0.04
+#: Margin (s) between a cut and the nearest event of a split recording.
+CUT_MARGIN = 1.0
+
+
+@dataclass
+class RecordingTruth:
+    """Noise-free physics of a recording at the physics rate (for tests and plots)."""
+
+    rate: float
+    force: np.ndarray  # (n, 3) contact force on the tool, motion frame
+    diag: np.ndarray  # (n, 5) see physics.integrate
+    p_cmd: np.ndarray
+    phases: Phases
+    params: dict[str, float]
+    event_steps: dict[str, list[int]]
+
+
+@dataclass
+class Recording:
+    """A simulated recording at the output rate, before any cut."""
+
+    kind: str
+    series: np.ndarray  # (n, 3) motion frame, output rate
+    events: dict[str, list[int]]
+    cut: int | None = None
+    truth: RecordingTruth | None = field(default=None, repr=False)
+
+
+def _u(rng: np.random.Generator, r: tuple[float, float]) -> float:
+    return float(rng.uniform(r[0], r[1])) if r[1] > r[0] else float(r[0])
+
+
+def _sponge_compression(ks: float, c_ref: float, force: float) -> float:
+    """Compression ``c`` with ``ks c (1 + c / c_ref) = force``."""
+    a = ks / c_ref
+    return (-ks + np.sqrt(ks * ks + 4 * a * force)) / (2 * a)
+
+
+def _band_noise(
+    rng: np.random.Generator, n: int, dx: float, lam_min: float, lam_max: float, beta: float
+) -> np.ndarray:
+    """Unit-rms random profile with power ~ (1/wavelength)^-beta between the wavelengths."""
+    m = 1 << int(np.ceil(np.log2(max(n, 2))))
+    k = np.fft.rfftfreq(m, dx)  # cycles per metre
+    band = (k >= 1.0 / lam_max) & (k <= 1.0 / lam_min)
+    amp = np.zeros_like(k)
+    amp[band] = k[band] ** (-beta / 2)
+    spec = amp * (rng.normal(size=k.size) + 1j * rng.normal(size=k.size))
+    x = np.fft.irfft(spec, m)[:n]
+    rms = float(np.sqrt(np.mean(x**2)))
+    return x / rms if rms > 0 else x
+
+
+def _texture_grids(
+    rng: np.random.Generator, x0: float, x1: float, dx: float, level: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Friction texture factor and height undulation (m) on a grid over [x0, x1].
+
+    Friction varies by 3--8 % rms with wavelengths of 1--60 mm (50--1 Hz at
+    the wiping speed), plus up to two slightly sticky or slippery spots; the
+    table height undulates by 0.05--0.2 mm rms with wavelengths of 3--30 cm.
+    """
+    x = np.arange(x0, x1 + dx, dx)
+    n = x.size
+    tex = 1.0 + level * rng.uniform(0.03, 0.08) * _band_noise(rng, n, dx, 1e-3, 6e-2, 1.0)
+    for _ in range(int(rng.integers(0, 3))):
+        c = rng.uniform(x0, x1)
+        w = rng.uniform(0.005, 0.02)
+        tex += level * rng.uniform(-0.08, 0.1) * np.exp(-0.5 * ((x - c) / w) ** 2)
+    hgt = level * rng.uniform(5e-5, 2e-4) * _band_noise(rng, n, dx, 0.03, 0.3, 2.0)
+    hgt -= np.interp(0.0, x, hgt)  # table height 0 at the touch-down point
+    return np.maximum(tex, 0.2), hgt
+
+
+def _first(mask: np.ndarray, start: int = 0) -> int:
+    idx = np.flatnonzero(mask[start:])
+    return int(idx[0]) + start if idx.size else -1
+
+
+def _smooth(x: np.ndarray, width: int) -> np.ndarray:
+    if width <= 1:
+        return x
+    k = np.ones(width) / width
+    return np.convolve(np.pad(x, (width // 2, width - 1 - width // 2), mode="edge"), k, "valid")
+
+
+def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str, float]:
+    """Every scalar parameter of one recording (SI units)."""
+    p: dict[str, float] = {}
+    p["sponge_angle"] = theta = _u(rng, sc.sponge_angle)
+    ls, ws = _u(rng, sc.sponge_length), _u(rng, sc.sponge_width)
+    p["half_len"] = 0.5 * (ls * np.cos(theta) + ws * np.sin(theta))
+    p["half_wid"] = 0.5 * (ls * np.sin(theta) + ws * np.cos(theta))
+    p["ks"] = _u(rng, sc.sponge_stiffness)
+    p["c_ref"] = float(rng.uniform(0.006, 0.012))
+    p["ds"] = float(rng.uniform(5.0, 15.0))
+    p["mass"] = m = float(rng.uniform(2.0, 4.0))
+    kxy = float(rng.uniform(800.0, 2000.0))
+    p["kx"] = p["ky"] = kxy
+    p["kz"] = kz = float(rng.uniform(300.0, 900.0))
+    zeta = float(rng.uniform(0.6, 1.0))
+    p["dx"] = p["dy"] = 2 * zeta * np.sqrt(kxy * m)
+    p["dz"] = 2 * zeta * np.sqrt(kz * m)
+    p["v_stribeck"] = float(rng.uniform(0.002, 0.006))
+    p["sigma0"] = float(rng.uniform(150.0, 400.0))
+    p["sigma1"] = float(rng.uniform(0.5, 2.0))
+    p["sigma2"] = float(rng.uniform(0.0, 2.0))
+    aniso = float(rng.uniform(0.8, 1.0))
+    c, s = np.cos(theta), np.sin(theta)
+    r = np.array([[c, -s], [s, c]])
+    a = r @ np.diag([1.0, aniso]) @ r.T
+    p["a00"], p["a01"], p["a10"], p["a11"] = (float(v) for v in a.ravel())
+    p["speed"] = _u(rng, sc.speed)
+
+    need = {
+        "screw_1": EVENT_START_MARGIN + EVENT_END_MARGIN + 0.02,
+        "screw_2": EVENT_START_MARGIN + EVENT_END_MARGIN + SCREW_SPACING + 0.02,
+        "screw_3": EVENT_START_MARGIN + EVENT_END_MARGIN + 2 * SCREW_SPACING + 0.02,
+        "movable_box": 0.06 + 0.07,
+    }.get(kind, 0.0)
+    if kind.startswith("slide"):
+        need = 2 * p["half_len"] + EVENT_START_MARGIN + EVENT_END_MARGIN + sc.fixed_box_length[0]
+    lo, hi = sc.wipe_length
+    lo = min(max(lo, need), hi)
+    p["wipe_length"] = length = float(rng.uniform(lo, hi)) if hi > lo else lo
+
+    # forces: draw until the predicted peak contact force stays under MAX_FORCE
+    for _ in range(200):
+        n0 = _u(rng, sc.normal_force)
+        mu_k = _u(rng, sc.friction)
+        mu_s = mu_k * _u(rng, sc.static_friction_ratio)
+        dn = _u(rng, sc.force_change) if kind in ("force_inc", "force_dec") else 0.0
+        if kind == "force_dec":
+            n0 = max(n0, dn + 0.8)
+        n_peak = n0 + (dn if kind == "force_inc" else 0.0)
+        fx_peak = max(mu_s * n0, mu_k * n_peak)
+        box_m = _u(rng, sc.box_mass)
+        box_mu = _u(rng, sc.box_friction)
+        box_mus = box_mu * float(rng.uniform(1.1, 1.4))
+        if kind == "movable_box":
+            fx_peak = mu_k * n0 + 1.3 * box_mus * box_m * GRAVITY
+        if kind.startswith("screw"):
+            n_peak += 1.5
+            fx_peak += 2.0
+        if kind.startswith("slide"):
+            fx_peak += 2.0
+        if np.hypot(n_peak, fx_peak) <= MAX_FORCE:
+            break
+    p.update(n0=n0, mu_k=mu_k, mu_s=mu_s, force_change=dn)
+    p.update(box_mass=box_m, box_mu_k=box_mu, box_mu_s=box_mus)
+
+    # depth of the impedance set-point below the table for the force set-point
+    c0 = _sponge_compression(p["ks"], p["c_ref"], n0)
+    p["depth"] = c0 + n0 / kz
+    k_tan = p["ks"] * (1 + 2 * c0 / p["c_ref"])
+    k_eff = 1.0 / (1.0 / kz + 1.0 / k_tan)
+    p["slope"] = 0.0
+    if kind == "force_inc":
+        p["slope"] = dn / (k_eff * length)
+    elif kind == "force_dec":
+        p["slope"] = -dn / (k_eff * length)
+    return p
+
+
+def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
+    z0 = float(rng.uniform(0.06, 0.10))
+    z_hover = float(rng.uniform(0.008, 0.02))
+    z_wipe = float(rng.uniform(0.01, 0.03)) if kind == "free" else -p["depth"]
+    z_up = float(rng.uniform(0.015, 0.03))
+    length = p["wipe_length"]
+    start = np.array([0.0, 0.0, z0])
+    hover = np.array([0.0, 0.0, z_hover])
+    down = np.array([0.0, 0.0, z_wipe])
+    end = np.array([length, 0.0, z_wipe])
+    up = np.array([length, 0.0, z_up])
+    return [
+        hold(start, rng.uniform(0.4, 1.5), "idle"),
+        minimum_jerk(start, hover, rng.uniform(0.9, 1.5), "approach"),
+        cruise(hover, down, rng.uniform(0.012, 0.025), 0.15, "descend"),
+        hold(down, rng.uniform(0.25, 0.8), "dwell"),
+        cruise(down, end, p["speed"], rng.uniform(0.2, 0.4), "wipe"),
+        hold(end, rng.uniform(0.15, 0.6), "stop"),
+        minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
+        minimum_jerk(up, start, rng.uniform(1.2, 2.0), "retreat"),
+        hold(start, rng.uniform(0.3, 1.2), "rest"),
+    ]
+
+
+def _environment(
+    kind: str, p: dict[str, float], sc: Scenario, rng: np.random.Generator
+) -> tuple[dict[str, float], dict[str, np.ndarray]]:
+    """Kind-specific objects: movable box, screws, fixed box beside the path."""
+    length = p["wipe_length"]
+    hl = p["half_len"]
+    env = {
+        "box_on": 0.0, "box_x0": 1e3, "box_k": 0.0, "box_d": 0.0, "box_cos": 1.0, "box_sin": 0.0,
+        "wall_on": 0.0, "wall_side": 1.0, "wall_y": 1.0, "wall_xs": 0.0, "wall_xe": 0.0,
+        "wall_k": 0.0, "wall_d": 0.0, "wall_mu": 0.0,
+        "screw_r": 0.005, "screw_exit": 0.005, "screw_rho": 0.3, "screw_trel": 0.03,
+    }  # fmt: skip
+    screws = {k: np.zeros(0) for k in ("x", "dn", "k", "ride")}
+    if kind == "movable_box":
+        at = float(rng.uniform(0.06, length - 0.07))  # tool position at impact
+        phi = float(rng.uniform(-0.15, 0.15))
+        env.update(
+            box_on=1.0, box_x0=at + hl, box_k=float(rng.uniform(1500.0, 4000.0)),
+            box_d=float(rng.uniform(5.0, 20.0)), box_cos=np.cos(phi), box_sin=np.sin(phi),
+        )  # fmt: skip
+    elif kind.startswith("screw"):
+        k = int(kind[-1])
+        slack = length - EVENT_START_MARGIN - EVENT_END_MARGIN - (k - 1) * SCREW_SPACING
+        at = EVENT_START_MARGIN + np.sort(rng.uniform(0, slack, k)) + SCREW_SPACING * np.arange(k)
+        h = rng.uniform(sc.screw_height[0], sc.screw_height[1], k)
+        ride = h * rng.uniform(0.8, 1.5, k)
+        catch = h * rng.uniform(250.0, 450.0, k) * (1 + 0.15 * p["n0"])
+        screws = {
+            "x": at + hl + env["screw_r"] - ride,
+            "dn": p["ks"] * rng.uniform(0.15, 0.35, k) * h,
+            "k": catch / ride,
+            "ride": ride,
+        }
+        env["screw_rho"] = float(rng.uniform(0.2, 0.4))
+    elif kind.startswith("slide"):
+        side = 1.0 if kind.startswith("slide_left") else -1.0
+        room = length - 2 * hl - EVENT_START_MARGIN - EVENT_END_MARGIN
+        blen = min(_u(rng, sc.fixed_box_length), room)
+        xs = EVENT_START_MARGIN + hl + float(rng.uniform(0.0, max(room - blen, 0.0)))
+        env.update(
+            wall_on=1.0, wall_side=side, wall_y=p["half_wid"] - _u(rng, sc.slide_overlap),
+            wall_xs=xs, wall_xe=xs + blen, wall_k=float(rng.uniform(2e4, 5e4)),
+            wall_d=float(rng.uniform(50.0, 200.0)), wall_mu=float(rng.uniform(0.2, 0.5)),
+        )  # fmt: skip
+    return env, screws
+
+
+def _label_steps(
+    kind: str, diag: np.ndarray, release: np.ndarray, ph: Phases, rate: float, p: dict
+) -> dict[str, list[int]]:
+    """Event times in physics steps, where a labeller would mark them."""
+    if kind == "free":
+        return {}
+    normal = diag[:, 0]
+    step = {k: round(v * rate) for k, v in ph.starts.items()}
+    onset, stop, rel = step["wipe"], step["stop"], step["release"]
+    ev: dict[str, list[int]] = {}
+    settled = float(np.median(normal[step["dwell"] : onset]))
+    ev["wipe_start"] = [_first(normal >= 0.25 * settled)]
+    before = float(np.median(normal[stop:rel]))
+    ev["wipe_end"] = [_first(normal <= 0.75 * before, rel)]
+    if kind == "movable_box":
+        i0 = _first(diag[:, 1] > 0)
+        w = int(0.4 * rate)
+        ev["movable_box"] = [i0 + int(np.argmax(diag[i0 : i0 + w, 1]))]
+    elif kind.startswith("screw"):
+        ev["fixed_screw"] = [int(i) for i in release]
+    elif kind.startswith("slide"):
+        side = "left" if kind.startswith("slide_left") else "right"
+        fw = diag[:, 2]
+        plateau = float(np.median(fw[fw > 0.5 * fw.max()]))
+        on = np.flatnonzero(fw >= 0.25 * plateau)
+        ev[f"slide_{side}_start"] = [int(on[0])]
+        ev[f"slide_{side}_end"] = [int(np.flatnonzero(fw >= 0.75 * plateau)[-1])]
+    elif kind in ("force_inc", "force_dec"):
+        sm = _smooth(normal, int(0.2 * rate))
+        a = onset + int(0.5 * rate)
+        n_a, n_b = sm[a], sm[stop]
+        frac = (sm[a:stop] - n_a) / (n_b - n_a)
+        ev[kind] = [a + _first(frac >= 0.9)]
+    for lab, idx in ev.items():
+        if any(i < 0 for i in idx):
+            raise RuntimeError(f"simulator: event {lab} of a {kind} recording did not happen")
+    return ev
+
+
+def simulate_recording(
+    kind: str,
+    scenario: Scenario,
+    rng: np.random.Generator,
+    *,
+    mount_yaw: float = 0.0,
+    keep_truth: bool = False,
+) -> Recording:
+    """Simulate one recording of ``kind`` (see ``RECORDING_KINDS``).
+
+    Parameters
+    ----------
+    kind : str
+        Recording kind.
+    scenario : Scenario
+        Parameter ranges.
+    rng : numpy.random.Generator
+        Source of every random draw of this recording.
+    mount_yaw : float, default 0
+        Rotation of the sensor against the gripper about the tool axis (rad),
+        a property of the robot, the same for all its recordings.
+    keep_truth : bool, default False
+        Keep the noise-free physics (:class:`RecordingTruth`).
+
+    Returns
+    -------
+    Recording
+        The motion-frame series at ``scenario.rate``, the labelled events
+        (sample indices) and, for split kinds, the cut index.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rec = simulate_recording("plain", Scenario(), np.random.default_rng(0))
+    >>> sorted(rec.events), rec.series.shape[1]
+    (['wipe_end', 'wipe_start'], 3)
+    """
+    sc = scenario
+    rate = sc.physics_rate
+    dt = 1.0 / rate
+    p = _draw_params(kind, sc, rng)
+    segs = _segments(kind, p, rng)
+    p_cmd, v_cmd, ph = sample_segments(segs, rate)
+    env, screws = _environment(kind, p, sc, rng)
+    gx0, gdx = -0.15, 2e-4
+    tex, hgt = _texture_grids(rng, gx0, p["wipe_length"] + 0.25, gdx, sc.texture)
+    values = {name: p.get(name, env.get(name, 0.0)) for name in physics.PARAM_NAMES}
+    values.update(grid_x0=gx0, grid_dx=gdx, box_mass=p["box_mass"])
+    values["box_mu_s"], values["box_mu_k"] = p["box_mu_s"], p["box_mu_k"]
+    par = physics.pack_params(**values)
+    force, acc, diag, release = physics.integrate(
+        p_cmd, v_cmd, par, hgt, tex, screws["x"], screws["dn"], screws["k"], screws["ride"], dt
+    )
+    steps = _label_steps(kind, diag, release, ph, rate, p)
+
+    # sensor and the paper's pipeline
+    wipe_yaw = float(rng.uniform(-np.pi, np.pi))
+    sensor = SensorModel.draw(
+        rng, sc, wipe_yaw=wipe_yaw, sponge_angle=p["sponge_angle"], mount_yaw=mount_yaw
+    )
+    to_world = rot_z(wipe_yaw)
+    raw = sensor.read(force @ to_world.T, acc @ to_world.T, rate, rng)
+    direction = to_world[:, 0]
+    motion = to_motion_frame(raw, sensor.r_believed, wipe_direction=direction)
+    series = resample(motion, rate, sc.rate)
+    n_out = series.shape[0]
+
+    events: dict[str, list[int]] = {}
+    for lab, idx in steps.items():
+        out = []
+        for i in idx:
+            t = i / rate + rng.normal(0.0, sc.label_jitter)
+            out.append(int(np.clip(round(t * sc.rate), 0, n_out - 1)))
+        events[lab] = sorted(out)
+
+    cut = None
+    if kind.endswith("_split") or kind == "plain_truncated":
+        if kind.startswith("slide"):
+            side = "left" if kind.startswith("slide_left") else "right"
+            a = events[f"slide_{side}_start"][0]
+            b = events[f"slide_{side}_end"][0]
+        else:
+            a = round(ph.starts["wipe"] * sc.rate)
+            b = round(ph.starts["stop"] * sc.rate)
+        m = round(CUT_MARGIN * sc.rate)
+        lo, hi = a + m, b - m
+        cut = int(rng.integers(lo, hi + 1)) if hi >= lo else (a + b) // 2
+
+    truth = None
+    if keep_truth:
+        motion_truth = force.copy()
+        motion_truth[:, 1] *= -1.0  # task frame (y left, z up) -> motion frame (y right, z down)
+        motion_truth[:, 2] *= -1.0
+        truth = RecordingTruth(rate, motion_truth, diag, p_cmd, ph, {**p, **env}, steps)
+    return Recording(kind, series, events, cut, truth)
