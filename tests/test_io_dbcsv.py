@@ -79,7 +79,7 @@ def _random_dataset(rng, d=3, n_eps=6, dim_names=None, rate=25.0, with_times=Fal
                 labels.add(str(lab))  # occurred, no time stamps
             else:
                 events[str(lab)] = sorted(int(i) for i in rng.integers(0, n, size=kind))
-        times = None
+        times = np.arange(n) / rate  # explicit, as the simulator writes them
         if with_times and k % 2 == 0:
             times = np.cumsum(rng.uniform(0.01, 0.1, size=n)) + rng.uniform(-5, 5)
         episodes.append(Episode(series, labels=labels, events=events, times=times))
@@ -131,7 +131,7 @@ def test_round_trip_hypothesis(tmp_path_factory, labels, values):
     n = len(values)
     events = {lab: [i % n for i in range(k)] for k, lab in enumerate(labels) if k > 0}
     series = np.array([values, values[::-1], [-v for v in values]]).T
-    ds = Dataset([Episode(series, labels=labels, events=events)])
+    ds = Dataset([Episode(series, labels=labels, events=events, times=np.arange(n) / 25)])
     path = tmp_path_factory.mktemp("h") / "db.csv"
     save_db_csv(ds, path)
     assert load_db_csv(path) == ds
@@ -140,7 +140,12 @@ def test_round_trip_hypothesis(tmp_path_factory, labels, values):
 def test_weird_labels_round_trip_exactly(tmp_path):
     n = 30
     events = {lab: [i] for i, lab in enumerate(WEIRD_LABELS)}
-    ds = Dataset([Episode(np.zeros((n, 3)), events=events), Episode(np.ones((2, 3)))])
+    ds = Dataset(
+        [
+            Episode(np.zeros((n, 3)), events=events, times=np.arange(n) / 25),
+            Episode(np.ones((2, 3)), times=[0.0, 0.04]),
+        ]
+    )
     save_db_csv(ds, tmp_path / "w.csv")
     back = load_db_csv(tmp_path / "w.csv")
     assert back == ds
@@ -175,10 +180,14 @@ def test_save_writes_times_or_arange_over_rate(tmp_path):
     rows = (tmp_path / "o.csv").read_text().splitlines()[1:]
     assert ast.literal_eval(rows[0].split(";")[0]) == [10.0, 10.5, 11.25]
     assert ast.literal_eval(rows[1].split(";")[0]) == [0.0, 0.25, 0.5, 0.75]
-    back = load_db_csv(tmp_path / "o.csv", rate=4.0)
+    back = load_db_csv(tmp_path / "o.csv")
+    assert back.rate == 4.0  # inferred: the median step is 0.25 s
     assert np.array_equal(back[0].times, times)
-    assert back[1].times is None
-    assert back == ds
+    assert np.array_equal(back[1].times, np.arange(4) / 4.0)
+    assert all(np.array_equal(a, b) for a, b in zip(back.times, ds.times, strict=True))
+    # times=None comes back spelled out: equal in everything but that
+    spelled = Dataset([ds[0], Episode(ds[1].series, times=np.arange(4) / 4.0)], rate=4.0)
+    assert back == spelled
 
 
 # -- an independent reader -------------------------------------------------
@@ -227,12 +236,7 @@ def test_hand_written_file_agrees_with_literal_eval_reader(tmp_path):
                 lab: ts for lab, ts in zip(cells["label"], cells["time_stamps"], strict=True) if ts
             }
             assert ep.events == want
-            t = np.array(cells["t"], dtype=float)
-            if ep.times is None:
-                assert np.array_equal(t, np.arange(t.size) / ds.rate)
-            else:
-                assert np.array_equal(ep.times, t)
-        assert ds[1].times is not None  # starts at 1.0: not the implicit time base
+            assert np.array_equal(ep.times, np.array(cells["t"], dtype=float))
         assert ds[0].name == f"{p} row 1"
 
 
@@ -297,7 +301,6 @@ def test_rate_inferred_median_with_jitter(tmp_path):
     diffs = np.concatenate([np.diff(ep.times) for ep in ds])
     assert ds.rate == float(f"{1 / np.median(diffs):.6g}")
     assert abs(ds.rate - 25.0) < 0.05
-    assert all(ep.times is not None for ep in ds)
 
 
 def test_rate_falls_back_to_25_hz_with_single_samples(tmp_path):
@@ -310,7 +313,7 @@ def test_rate_falls_back_to_25_hz_with_single_samples(tmp_path):
 def test_explicit_rate_wins(tmp_path):
     t, x, y, z = _good_cells(5)
     ds = _load_rows(tmp_path, _row(t, x, y, z))
-    assert ds.rate == 25.0 and ds[0].times is None
+    assert ds.rate == 25.0
     path = tmp_path / "db.csv"
     ds2 = load_db_csv(path, rate=50.0)
     assert ds2.rate == 50.0
@@ -345,16 +348,21 @@ def test_multi_megabyte_cell(tmp_path, quoted):
 def test_load_460_episodes_is_fast(tmp_path):
     rng = np.random.default_rng(2)
     eps = [
-        Episode(rng.normal(scale=5, size=(300, 3)), events={"wipe": [10, 200]}) for _ in range(460)
+        Episode(
+            rng.normal(scale=5, size=(300, 3)),
+            events={"wipe": [10, 200]},
+            times=np.arange(300) / 25,
+        )
+        for _ in range(460)
     ]
     ds = Dataset(eps)
     path = tmp_path / "big.csv"
     save_db_csv(ds, path)
     best = np.inf
     for _ in range(2):
-        start = time.perf_counter()
+        start = time.process_time()
         back = load_db_csv(path)
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     assert back == ds
     # ~0.5 s on the 2-core development machine; a generous bound against
     # regressions such as falling back to literal_eval for float cells
@@ -401,6 +409,13 @@ def test_save_refuses_what_load_would_refuse(tmp_path):
     with pytest.raises(DataError, match="needs a Dataset"):
         save_db_csv([bad_times], tmp_path / "c.csv")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_simulated_data_round_trips(tmp_path):
+    simulate = pytest.importorskip("mtshapelets.simulation").simulate_wiping
+    ds = simulate(n_episodes=12, seed=3)
+    save_db_csv(ds, tmp_path / "sim.csv")
+    assert load_db_csv(tmp_path / "sim.csv") == ds
 
 
 def test_top_level_names():

@@ -19,8 +19,19 @@ NJIT_FLAGS: dict[str, object] = {
     "error_model": "numpy",
 }
 
+#: Flags for kernels whose inner loop is a plain sum (distances between two
+#: equal-length vectors): reassociation lets LLVM vectorise the reduction.
+#: The order of additions then differs from a left-to-right loop by rounding
+#: only (~1e-16 relative); it is still fixed at compile time, so results stay
+#: deterministic and independent of the number of threads.  No ``nnan`` /
+#: ``ninf``: infinities are meaningful data here.
+NJIT_REDUCE_FLAGS: dict[str, object] = {**NJIT_FLAGS, "fastmath": {"reassoc", "nsz", "contract"}}
+
 #: Flags for the outer drivers that fan work out over threads with ``prange``.
 NJIT_PARALLEL_FLAGS: dict[str, object] = {**NJIT_FLAGS, "parallel": True}
+
+#: Parallel driver with a vectorisable reduction inside.
+NJIT_PARALLEL_REDUCE_FLAGS: dict[str, object] = {**NJIT_REDUCE_FLAGS, "parallel": True}
 
 #: Default sampling rate of an episode in Hz (the paper downsamples to 25 Hz).
 DEFAULT_RATE_HZ: float = 25.0

@@ -319,28 +319,61 @@ def _edge_pad(x: np.ndarray, pad: int, fit: int) -> np.ndarray:
     return out
 
 
-@lru_cache(maxsize=32)
-def _poly_filter(up: int, down: int, f_pass: float, f_stop: float, rate_in: float) -> np.ndarray:
-    """Anti-aliasing FIR at ``rate_in * up`` Hz (memoised: a pure function of its arguments)."""
-    fs_up = rate_in * up
-    width = (f_stop - f_pass) / (fs_up / 2.0)
-    numtaps, beta = _kaiser_design(width)
-    h = signal.firwin(numtaps, 0.5 * (f_pass + f_stop), window=("kaiser", beta), fs=fs_up)
+def _lowpass(fs: float, f_pass: float, f_stop: float) -> np.ndarray:
+    """Linear-phase Kaiser FIR at ``fs`` Hz: flat to ``f_pass``, -60 dB from ``f_stop``."""
+    numtaps, beta = _kaiser_design((f_stop - f_pass) / (fs / 2.0))
+    h = signal.firwin(numtaps, 0.5 * (f_pass + f_stop), window=("kaiser", beta), fs=fs)
     h.setflags(write=False)
     return h
+
+
+@lru_cache(maxsize=32)
+def _poly_stages(
+    up: int, down: int, f_pass: float, f_stop: float, rate_in: float
+) -> tuple[tuple[int, int, np.ndarray], ...]:
+    """Polyphase stages ``(up_i, down_i, filter_i)`` (memoised: pure in its arguments).
+
+    A pure decimation by a composite factor runs in two stages when that
+    needs fewer multiplications: the first, cheap stage only has to keep
+    what would fold onto the final band ``[0, f_stop]`` out, so its
+    stop band starts at ``rate_in / d1 - f_stop``; the second, sharp stage
+    works at the lower rate.
+    """
+    single = ((up, down, _lowpass(rate_in * up, f_pass, f_stop)),)
+    if up != 1:
+        return single
+    best, best_cost = single, single[0][2].size / down
+    for d1 in range(2, down):
+        if down % d1:
+            continue
+        fs1 = rate_in / d1
+        n1 = _kaiser_design((fs1 - f_stop - f_pass) / (rate_in / 2.0))[0]
+        n2 = _kaiser_design((f_stop - f_pass) / (fs1 / 2.0))[0]
+        cost = n1 / d1 + n2 / down
+        if cost < best_cost:
+            best_cost = cost
+            best = (
+                (1, d1, _lowpass(rate_in, f_pass, fs1 - f_stop)),
+                (1, down // d1, _lowpass(fs1, f_pass, f_stop)),
+            )
+    return best
 
 
 def _resample_poly(
     x: np.ndarray, up: int, down: int, f_pass: float, f_stop: float, rate_in: float, n_out: int
 ) -> np.ndarray:
-    h = _poly_filter(up, down, f_pass, f_stop, rate_in)
-    numtaps = h.size
+    stages = _poly_stages(up, down, f_pass, f_stop, rate_in)
+    # input samples each output needs on either side, over all stages
+    reach, scale = 0.0, 1.0
+    for u, d, h in stages:
+        reach += (h.size // 2) / u * scale
+        scale *= d / u
     # pad by a multiple of `down` input samples so the output grid stays aligned
-    half_in = (numtaps // 2) // up + -(-down // up) + 1
-    m = -(-half_in // down)
+    m = -(-(int(np.ceil(reach)) + -(-down // up) + 1) // down)
     pad = m * down
-    xp = _edge_pad(x, pad, fit=max(2, down // (4 * up)))
-    y = signal.resample_poly(xp, up, down, axis=0, window=h, padtype="constant")
+    y = _edge_pad(x, pad, fit=max(2, down // (4 * up)))
+    for u, d, h in stages:
+        y = signal.resample_poly(y, u, d, axis=0, window=h, padtype="constant")
     start = m * up
     return y[start : start + n_out]
 

@@ -12,11 +12,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
+from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_REDUCE_FLAGS
 from mtshapelets._kernels.stats import znorm_1d
 
 
-@njit(**NJIT_PARALLEL_FLAGS)
+@njit(**NJIT_PARALLEL_REDUCE_FLAGS)
 def dist_to(flat: np.ndarray, rows: np.ndarray, v: np.ndarray, euclid: bool) -> np.ndarray:
     """Distance of ``flat[rows[i]]`` to ``v`` for every ``i``."""
     n = rows.shape[0]

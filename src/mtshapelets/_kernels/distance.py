@@ -10,9 +10,10 @@ Layout conventions (chosen for the inner loop, never exposed publicly):
 * ``dims``: ``(k,)`` int64 rows of ``data`` that candidate channel ``x``
   is compared with.
 
-The hot loop runs over window offsets ``i`` (contiguous, SIMD-friendly) for
-a block of four candidates at once, so each z-normalised series value is
-computed once and used four times.  Sums run in a fixed order, so results do
+Each series's z-normalised windows are built once (``fill_windows``) and
+swept by every candidate; the hot loop runs over window offsets ``i``
+(contiguous, SIMD-friendly) for a block of four candidates and four shapelet
+positions at once.  Sums run in a fixed order, so results do
 not depend on the number of threads.
 """
 
@@ -27,56 +28,127 @@ BLOCK = 4
 
 
 @njit(**NJIT_FLAGS)
-def _accumulate_block(
-    q: np.ndarray,
-    c0: int,
-    dims: np.ndarray,
+def fill_windows(
     data: np.ndarray,
     mean: np.ndarray,
     inv: np.ndarray,
+    dims: np.ndarray,
     o: int,
     nw: int,
-    euclid: bool,
-    acc: np.ndarray,
+    length: int,
+    z: np.ndarray,
 ) -> None:
-    """``acc[b, i] = sum_x sum_j dist(q[c0+b, x, j], z(series window i)[x][j])``."""
-    length = q.shape[2]
-    for b in range(BLOCK):
-        for i in range(nw):
-            acc[b, i] = 0.0
+    """``z[x, j, i] = z-normalised value j of window i`` of one series, channel ``dims[x]``.
+
+    Row ``j`` is contiguous over windows, which is what the hot loop streams.
+    Computed once per series and reused by every candidate.
+    """
     for xi in range(dims.shape[0]):
         row = dims[xi]
         t = data[row]
         mu = mean[row, o : o + nw]
         sc = inv[row, o : o + nw]
-        a0 = acc[0]
-        a1 = acc[1]
-        a2 = acc[2]
-        a3 = acc[3]
         for j in range(length):
-            q0 = q[c0, xi, j]
-            q1 = q[c0 + 1, xi, j]
-            q2 = q[c0 + 2, xi, j]
-            q3 = q[c0 + 3, xi, j]
+            zj = z[xi, j]
             tj = t[o + j : o + j + nw]
-            if euclid:
-                for i in range(nw):
-                    z = (tj[i] - mu[i]) * sc[i]
-                    d0 = q0 - z
-                    d1 = q1 - z
-                    d2 = q2 - z
-                    d3 = q3 - z
-                    a0[i] += d0 * d0
-                    a1[i] += d1 * d1
-                    a2[i] += d2 * d2
-                    a3[i] += d3 * d3
-            else:
-                for i in range(nw):
-                    z = (tj[i] - mu[i]) * sc[i]
-                    a0[i] += abs(q0 - z)
-                    a1[i] += abs(q1 - z)
-                    a2[i] += abs(q2 - z)
-                    a3[i] += abs(q3 - z)
+            for i in range(nw):
+                zj[i] = (tj[i] - mu[i]) * sc[i]
+
+
+@njit(**NJIT_FLAGS)
+def _accumulate_block(
+    q: np.ndarray, c0: int, xi: int, zx: np.ndarray, nw: int, euclid: bool, acc: np.ndarray
+) -> None:
+    """``acc[b, i] += sum_j dist(q[c0+b, xi, j], zx[j, i])`` for a block of four candidates.
+
+    Four candidates share each z-normalised value and four consecutive ``j``
+    are summed before ``acc`` is touched, so the accumulators are loaded and
+    stored once per four cells; the loop over windows ``i`` is contiguous and
+    vectorises.
+    """
+    length = zx.shape[0]
+    a0 = acc[0]
+    a1 = acc[1]
+    a2 = acc[2]
+    a3 = acc[3]
+    j = 0
+    while j + 4 <= length:
+        z0 = zx[j]
+        z1 = zx[j + 1]
+        z2 = zx[j + 2]
+        z3 = zx[j + 3]
+        p00, p01, p02, p03 = q[c0, xi, j], q[c0, xi, j + 1], q[c0, xi, j + 2], q[c0, xi, j + 3]
+        p10, p11, p12, p13 = (
+            q[c0 + 1, xi, j],
+            q[c0 + 1, xi, j + 1],
+            q[c0 + 1, xi, j + 2],
+            q[c0 + 1, xi, j + 3],
+        )
+        p20, p21, p22, p23 = (
+            q[c0 + 2, xi, j],
+            q[c0 + 2, xi, j + 1],
+            q[c0 + 2, xi, j + 2],
+            q[c0 + 2, xi, j + 3],
+        )
+        p30, p31, p32, p33 = (
+            q[c0 + 3, xi, j],
+            q[c0 + 3, xi, j + 1],
+            q[c0 + 3, xi, j + 2],
+            q[c0 + 3, xi, j + 3],
+        )
+        if euclid:
+            for i in range(nw):
+                w0 = z0[i]
+                w1 = z1[i]
+                w2 = z2[i]
+                w3 = z3[i]
+                d0, d1, d2, d3 = p00 - w0, p01 - w1, p02 - w2, p03 - w3
+                a0[i] += (d0 * d0 + d1 * d1) + (d2 * d2 + d3 * d3)
+                d0, d1, d2, d3 = p10 - w0, p11 - w1, p12 - w2, p13 - w3
+                a1[i] += (d0 * d0 + d1 * d1) + (d2 * d2 + d3 * d3)
+                d0, d1, d2, d3 = p20 - w0, p21 - w1, p22 - w2, p23 - w3
+                a2[i] += (d0 * d0 + d1 * d1) + (d2 * d2 + d3 * d3)
+                d0, d1, d2, d3 = p30 - w0, p31 - w1, p32 - w2, p33 - w3
+                a3[i] += (d0 * d0 + d1 * d1) + (d2 * d2 + d3 * d3)
+        else:
+            for i in range(nw):
+                w0 = z0[i]
+                w1 = z1[i]
+                w2 = z2[i]
+                w3 = z3[i]
+                a0[i] += (abs(p00 - w0) + abs(p01 - w1)) + (abs(p02 - w2) + abs(p03 - w3))
+                a1[i] += (abs(p10 - w0) + abs(p11 - w1)) + (abs(p12 - w2) + abs(p13 - w3))
+                a2[i] += (abs(p20 - w0) + abs(p21 - w1)) + (abs(p22 - w2) + abs(p23 - w3))
+                a3[i] += (abs(p30 - w0) + abs(p31 - w1)) + (abs(p32 - w2) + abs(p33 - w3))
+        j += 4
+    while j < length:
+        zj = zx[j]
+        p0, p1, p2, p3 = q[c0, xi, j], q[c0 + 1, xi, j], q[c0 + 2, xi, j], q[c0 + 3, xi, j]
+        if euclid:
+            for i in range(nw):
+                w = zj[i]
+                a0[i] += (p0 - w) * (p0 - w)
+                a1[i] += (p1 - w) * (p1 - w)
+                a2[i] += (p2 - w) * (p2 - w)
+                a3[i] += (p3 - w) * (p3 - w)
+        else:
+            for i in range(nw):
+                w = zj[i]
+                a0[i] += abs(p0 - w)
+                a1[i] += abs(p1 - w)
+                a2[i] += abs(p2 - w)
+                a3[i] += abs(p3 - w)
+        j += 1
+
+
+@njit(**NJIT_FLAGS)
+def _block_profiles(q, c0, z, nw, euclid, acc) -> None:
+    """Sum the (un-normalised) distance profiles of candidates ``c0..c0+3`` into ``acc``."""
+    for b in range(BLOCK):
+        for i in range(nw):
+            acc[b, i] = 0.0
+    for xi in range(q.shape[1]):
+        _accumulate_block(q, c0, xi, z[xi], nw, euclid, acc)
 
 
 @njit(**NJIT_PARALLEL_FLAGS)
@@ -93,36 +165,32 @@ def bmd_bank(
     """BMD of every candidate against every series: ``(C, N)``.
 
     ``q.shape[0]`` must be a multiple of :data:`BLOCK` (pad with copies).
-    A series shorter than the candidate gets ``+inf``.
+    A series shorter than the candidate gets ``+inf``.  One task per series:
+    its z-normalised windows are built once and swept by every candidate.
     """
     n_cand = q.shape[0]
+    k = q.shape[1]
     length = q.shape[2]
-    cells = length * dims.shape[0]
+    cells = length * k
     n_series = offsets.shape[0]
-    n_blocks = n_cand // BLOCK
     out = np.empty((n_cand, n_series))
-    max_nw = 0
-    for e in range(n_series):
-        max_nw = max(max_nw, lengths[e] - length + 1)
-    for task in prange(n_series * n_blocks):
-        e = task // n_blocks
-        c0 = (task % n_blocks) * BLOCK
+    for e in prange(n_series):
         nw = lengths[e] - length + 1
         if nw <= 0:
-            for b in range(BLOCK):
-                out[c0 + b, e] = np.inf
+            for c in range(n_cand):
+                out[c, e] = np.inf
             continue
+        z = np.empty((k, length, nw))
+        fill_windows(data, mean, inv, dims, offsets[e], nw, length, z)
         acc = np.empty((BLOCK, nw))
-        _accumulate_block(q, c0, dims, data, mean, inv, offsets[e], nw, euclid, acc)
-        for b in range(BLOCK):
-            best = acc[b, 0]
-            for i in range(1, nw):
-                if acc[b, i] < best:
-                    best = acc[b, i]
-            if euclid:
-                out[c0 + b, e] = np.sqrt(best / cells)
-            else:
-                out[c0 + b, e] = best / cells
+        for c0 in range(0, n_cand, BLOCK):
+            _block_profiles(q, c0, z, nw, euclid, acc)
+            for b in range(BLOCK):
+                best = acc[b, 0]
+                for i in range(1, nw):
+                    if acc[b, i] < best:
+                        best = acc[b, i]
+                out[c0 + b, e] = np.sqrt(best / cells) if euclid else best / cells
     return out
 
 
@@ -138,13 +206,16 @@ def profile_one(
     euclid: bool,
 ) -> np.ndarray:
     """Distance profile of candidate ``q[0]`` (``q`` padded to ``BLOCK``) on one series."""
+    k = q.shape[1]
     length = q.shape[2]
     nw = n - length + 1
     if nw <= 0:
         return np.empty(0)
-    cells = length * dims.shape[0]
+    cells = length * k
+    z = np.empty((k, length, nw))
+    fill_windows(data, mean, inv, dims, o, nw, length, z)
     acc = np.empty((BLOCK, nw))
-    _accumulate_block(q, 0, dims, data, mean, inv, o, nw, euclid, acc)
+    _block_profiles(q, 0, z, nw, euclid, acc)
     out = np.empty(nw)
     for i in range(nw):
         v = acc[0, i] / cells

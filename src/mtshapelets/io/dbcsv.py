@@ -351,8 +351,7 @@ def load_db_csv(
         ``"<path> row <k>"`` (``k = 1`` is the first row after the header).
         Labels with an empty time-stamp list are in the label set but not in
         ``events``; a label listed twice in a row has its time stamps merged.
-        Where ``t`` is exactly ``arange(n) / rate`` the episode's ``times``
-        is ``None`` (the implicit time base); otherwise it holds ``t``.
+        Each episode's ``times`` holds its ``t`` column.
 
     Raises
     ------
@@ -448,10 +447,10 @@ def load_db_csv(
         if not np.isfinite(rate) or rate <= 0:
             raise DataError(f"rate must be a positive number of Hz, got {rate!r}")
 
-    episodes = []
-    for t, series, labels, events, name in parsed:
-        times = None if _is_uniform(t, rate) else t
-        episodes.append(Episode(series, labels=labels, events=events, times=times, name=name))
+    episodes = [
+        Episode(series, labels=labels, events=events, times=t, name=name)
+        for t, series, labels, events, name in parsed
+    ]
     return Dataset(episodes, dim_names=names, rate=rate)
 
 
@@ -490,7 +489,9 @@ def save_db_csv(dataset: Dataset, path: str | os.PathLike[str]) -> None:
     -----
     Floats are written with :func:`repr`, so ``load_db_csv(path) ==
     dataset`` exactly.  ``t`` is the episode's ``times`` or ``arange(n) /
-    rate``.  Labels are written in the order of the episode's ``events``,
+    rate``; an episode with ``times=None`` therefore loads back with
+    ``times`` equal to ``arange(n) / rate`` (the same time stamps, spelled
+    out).  Labels are written in the order of the episode's ``events``,
     then the labels without time stamps, sorted, with an empty list.  A
     label whose ``events`` entry is an empty list is written like a label
     without time stamps (the format cannot tell them apart).
@@ -508,7 +509,7 @@ def save_db_csv(dataset: Dataset, path: str | os.PathLike[str]) -> None:
     >>> import numpy as np
     >>> from mtshapelets import Dataset, Episode
     >>> ds = Dataset([Episode(np.arange(12.0).reshape(4, 3), labels={"push"},
-    ...                       events={"push": [2]})])
+    ...                       events={"push": [2]}, times=np.arange(4) / 25)])
     >>> f = pathlib.Path(tempfile.mkdtemp()) / "copy.csv"
     >>> save_db_csv(ds, f)
     >>> print(f.read_text().splitlines()[0])

@@ -138,13 +138,15 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
     p["c_ref"] = float(rng.uniform(0.006, 0.012))
     p["ds"] = float(rng.uniform(5.0, 15.0))
     p["mass"] = m = float(rng.uniform(2.0, 4.0))
-    kxy = float(rng.uniform(800.0, 2000.0))
-    p["kx"] = p["ky"] = kxy
+    # stiff along the wipe, compliant across it and along the table normal
+    p["kx"] = kx = float(rng.uniform(800.0, 2000.0))
+    p["ky"] = ky = float(rng.uniform(500.0, 1200.0))
     p["kz"] = kz = float(rng.uniform(300.0, 900.0))
     zeta = float(rng.uniform(0.6, 1.0))
-    p["dx"] = p["dy"] = 2 * zeta * np.sqrt(kxy * m)
+    p["dx"] = 2 * zeta * np.sqrt(kx * m)
+    p["dy"] = 2 * zeta * np.sqrt(ky * m)
     p["dz"] = 2 * zeta * np.sqrt(kz * m)
-    p["v_stribeck"] = float(rng.uniform(0.002, 0.006))
+    p["v_stribeck"] = float(rng.uniform(0.008, 0.02))
     p["sigma0"] = float(rng.uniform(150.0, 400.0))
     p["sigma1"] = float(rng.uniform(0.5, 2.0))
     p["sigma2"] = float(rng.uniform(0.0, 2.0))
@@ -216,16 +218,18 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
     down = np.array([0.0, 0.0, z_wipe])
     end = np.array([length, 0.0, z_wipe])
     up = np.array([length, 0.0, z_up])
+    high = np.array([length, 0.0, z0])
     return [
-        hold(start, rng.uniform(0.4, 1.5), "idle"),
+        hold(start, rng.uniform(0.3, 1.2), "idle"),
         minimum_jerk(start, hover, rng.uniform(0.9, 1.5), "approach"),
         cruise(hover, down, rng.uniform(0.012, 0.025), 0.15, "descend"),
         hold(down, rng.uniform(0.25, 0.8), "dwell"),
         cruise(down, end, p["speed"], rng.uniform(0.2, 0.4), "wipe"),
         hold(end, rng.uniform(0.15, 0.6), "stop"),
         minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
-        minimum_jerk(up, start, rng.uniform(1.2, 2.0), "retreat"),
-        hold(start, rng.uniform(0.3, 1.2), "rest"),
+        minimum_jerk(up, high, rng.uniform(0.6, 1.0), "lift"),
+        minimum_jerk(high, start, rng.uniform(1.8, 2.8), "retreat"),
+        hold(start, rng.uniform(0.2, 1.0), "rest"),
     ]
 
 
@@ -240,6 +244,7 @@ def _environment(
         "wall_on": 0.0, "wall_side": 1.0, "wall_y": 1.0, "wall_xs": 0.0, "wall_xe": 0.0,
         "wall_k": 0.0, "wall_d": 0.0, "wall_mu": 0.0,
         "screw_r": 0.005, "screw_exit": 0.005, "screw_rho": 0.3, "screw_trel": 0.03,
+        "box_h": 0.0, "wall_h": 0.0,
     }  # fmt: skip
     screws = {k: np.zeros(0) for k in ("x", "dn", "k", "ride")}
     if kind == "movable_box":
@@ -248,6 +253,7 @@ def _environment(
         env.update(
             box_on=1.0, box_x0=at + hl, box_k=float(rng.uniform(1500.0, 4000.0)),
             box_d=float(rng.uniform(5.0, 20.0)), box_cos=np.cos(phi), box_sin=np.sin(phi),
+            box_h=float(rng.uniform(0.03, 0.06)),
         )  # fmt: skip
     elif kind.startswith("screw"):
         k = int(kind[-1])
@@ -270,8 +276,9 @@ def _environment(
         xs = EVENT_START_MARGIN + hl + float(rng.uniform(0.0, max(room - blen, 0.0)))
         env.update(
             wall_on=1.0, wall_side=side, wall_y=p["half_wid"] - _u(rng, sc.slide_overlap),
-            wall_xs=xs, wall_xe=xs + blen, wall_k=float(rng.uniform(2e4, 5e4)),
-            wall_d=float(rng.uniform(50.0, 200.0)), wall_mu=float(rng.uniform(0.2, 0.5)),
+            wall_xs=xs, wall_xe=xs + blen, wall_k=float(rng.uniform(1.5e5, 4e5)),
+            wall_d=float(rng.uniform(200.0, 800.0)), wall_mu=float(rng.uniform(0.2, 0.5)),
+            wall_h=float(rng.uniform(0.03, 0.05)),
         )  # fmt: skip
     return env, screws
 

@@ -66,6 +66,8 @@ PARAM_NAMES: tuple[str, ...] = (
     "wall_on", "wall_side", "wall_y", "wall_xs", "wall_xe", "wall_k", "wall_d", "wall_mu",
     # screws: head radius, exit half-width, exit push fraction, release ramp (s)
     "screw_r", "screw_exit", "screw_rho", "screw_trel",
+    # heights of the movable and the fixed box (contact only below their top)
+    "box_h", "wall_h",
 )  # fmt: skip
 
 PARAM_INDEX: dict[str, int] = {name: i for i, name in enumerate(PARAM_NAMES)}
@@ -169,6 +171,7 @@ def integrate(
     wall_on, wall_side, wall_y = par[34] > 0.5, par[35], par[36]
     wall_xs, wall_xe, wall_k, wall_d, wall_mu = par[37], par[38], par[39], par[40], par[41]
     sc_r, sc_exit, sc_rho, sc_trel = par[42], par[43], par[44], par[45]
+    box_h, wall_h = par[46], par[47]
     n_trel = max(1.0, sc_trel / dt)
     norm_t = 1.0 / np.sqrt(1.0 + slope * slope)
 
@@ -261,7 +264,7 @@ def integrate(
             hi = front if front < wall_xe else wall_xe
             ell = hi - lo
             pen = wall_side * py + half_wid - wall_y
-            if ell > 0.0 and pen > 0.0:
+            if ell > 0.0 and pen > 0.0 and pz < wall_h:
                 f_wall = ell * (wall_k * pen + wall_d * wall_side * vy)
                 if f_wall < 0.0:
                     f_wall = 0.0
@@ -271,7 +274,7 @@ def integrate(
         f_box = 0.0
         if box_on:
             pen = front - box_x
-            if pen > 0.0:
+            if pen > 0.0 and pz < box_h:
                 f_box = box_k * pen + box_d * (vx - box_v)
                 if f_box < 0.0:
                     f_box = 0.0

@@ -133,7 +133,7 @@ class Scenario:
     fixed_box_length : (float, float), default (0.06, 0.20)
         Length of the fixed box along the path (m); clipped so the slide
         fits in the wipe.
-    slide_overlap : (float, float), default (0.002, 0.006)
+    slide_overlap : (float, float), default (0.001, 0.004)
         How far the sponge's nominal footprint reaches into the fixed box (m).
     noise : float, default 1.0
         Multiplier of every sensor imperfection (white noise, bias, drift,
@@ -183,7 +183,7 @@ class Scenario:
     box_friction: Range = (0.3, 0.6)
     screw_height: Range = (0.002, 0.005)
     fixed_box_length: Range = (0.06, 0.20)
-    slide_overlap: Range = (0.002, 0.006)
+    slide_overlap: Range = (0.001, 0.004)
     noise: float = 1.0
     sensor_noise: float = 0.25
     bias: float = 0.15

@@ -161,17 +161,24 @@ class SensorModel:
         True
         """
         n = force_world.shape[0]
-        t = np.arange(n) / rate
-        f_world = force_world - self.tool_mass * acc_world
-        f = f_world @ self.r_true  # rows: R^T f
+        f = force_world - self.tool_mass * acc_world
+        f = f @ self.r_true  # rows: R^T f
         f += self.offset
-        f += t[:, None] * self.drift_rate
-        ph = 2 * np.pi * self.drift_freq * t[:, None] + self.drift_phase
-        f += self.drift_amp * (np.sin(ph) - np.sin(self.drift_phase))
+        # drift is slow (periods of 15 s and more): evaluate it every 10 ms
+        step = max(1, round(rate / 100.0))
+        tc = np.arange(0, n + step, step) / rate
+        ph = 2 * np.pi * self.drift_freq * tc[:, None] + self.drift_phase
+        coarse = tc[:, None] * self.drift_rate + self.drift_amp * (
+            np.sin(ph) - np.sin(self.drift_phase)
+        )
+        t = np.arange(n) / rate
+        for k in range(3):
+            f[:, k] += np.interp(t, tc, coarse[:, k])
         if self.noise_std > 0:
-            f += rng.normal(0.0, self.noise_std, (n, 3))
+            f += self.noise_std * rng.standard_normal((n, 3))
         if self.hum_amp > 0:
-            f += self.hum_amp * np.sin(2 * np.pi * 50.0 * t + self.hum_phase)[:, None]
+            f += (self.hum_amp * np.sin(2 * np.pi * 50.0 * t + self.hum_phase))[:, None]
         if self.resolution > 0:
-            f = np.round(f / self.resolution) * self.resolution
+            np.rint(f / self.resolution, out=f)
+            f *= self.resolution
         return f
