@@ -7,7 +7,7 @@ from conftest import random_series
 import mtshapelets as mts
 import naive
 from mtshapelets._bank import SeriesBank
-from mtshapelets.candidates import class_candidates, extrema_indices, leader_cluster
+from mtshapelets.candidates import bank_extrema, class_candidates, extrema_indices, leader_cluster
 
 
 def test_extrema_match_scipy_twin(rng):
@@ -70,19 +70,37 @@ def test_class_candidates_windows_centred_and_clipped(rng):
     bank = SeriesBank(series, 0.2)
     dims = np.array([0, 1])
     ex = {(e, x): extrema_indices(series[e][:, x], 4) for e in range(2) for x in range(2)}
-    cs = class_candidates(bank, np.array([0, 1]), dims, 11, ex, None, False)
+    ptr, idx = bank_extrema(bank, 4)
+    for e in range(2):
+        for x in range(2):
+            assert idx[ptr[e * 2 + x] : ptr[e * 2 + x + 1]].tolist() == ex[(e, x)].tolist()
+    cs = class_candidates(bank, np.array([0, 1]), dims, 11, (ptr, idx), None, False)
     for e in range(2):
         centres = sorted(set(ex[(e, 0)].tolist()) | set(ex[(e, 1)].tolist()))
         starts = sorted({min(max(c - 5, 0), len(series[e]) - 11) for c in centres})
         assert cs.starts[cs.episodes == e].tolist() == starts
     i = 3
     e, s = cs.episodes[i], cs.starts[i]
+    values = cs.values(bank)
     for xi in range(2):
-        np.testing.assert_allclose(cs.values[i, xi], mts.znorm(series[e][s:s + 11, xi], 0.2))
+        np.testing.assert_allclose(values[i, xi], mts.znorm(series[e][s:s + 11, xi], 0.2))
 
 
 def test_no_pruning_gives_every_window(rng):
     series = [random_series(rng, 25, 1), random_series(rng, 8, 1), random_series(rng, 5, 1)]
     bank = SeriesBank(series, 0.2)
     cs = class_candidates(bank, np.array([0, 1, 2]), np.array([0]), 6, None, None, False)
-    assert cs.values.shape[0] == 20 + 3 + 0
+    assert len(cs) == 20 + 3 + 0
+    assert cs.values(bank).shape == (23, 1, 6)
+
+
+def test_clustered_candidates_are_members(rng):
+    series = [random_series(rng, 80, 2) for _ in range(4)]
+    bank = SeriesBank(series, 0.2)
+    full = class_candidates(bank, np.arange(4), np.array([1]), 12, bank_extrema(bank, 5), None, False)
+    pruned = class_candidates(bank, np.arange(4), np.array([1]), 12, bank_extrema(bank, 5), 0.5, False)
+    assert 0 < len(pruned) < len(full) and pruned.n_before_clustering == len(full)
+    members = set(zip(full.episodes.tolist(), full.starts.tolist(), strict=True))
+    assert set(zip(pruned.episodes.tolist(), pruned.starts.tolist(), strict=True)) <= members
+    expected = leader_cluster(full.values(bank), 0.5, 0.2)
+    assert pruned.starts.tolist() == full.starts[expected].tolist()

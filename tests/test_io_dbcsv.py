@@ -364,7 +364,7 @@ def test_load_460_episodes_is_fast(tmp_path):
         back = load_db_csv(path)
         best = min(best, time.process_time() - start)
     assert back == ds
-    # ~0.5 s on the 2-core development machine; a generous bound against
+    # ~0.5-0.8 s of CPU on the 2-core development machine; a generous bound against
     # regressions such as falling back to literal_eval for float cells
     assert best < 4.0
 

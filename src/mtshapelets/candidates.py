@@ -85,12 +85,32 @@ def leader_cluster(
 
 @dataclass
 class CandidateSet:
-    """Candidates for one (class, dims, length): values and where they came from."""
+    """Candidates for one (class, dims, length), as windows of the training bank.
 
-    values: np.ndarray  # (C, k, l) z-normalised, kernel layout
+    Values are not kept: :meth:`values` gathers the z-normalised windows on
+    demand, so memory stays bounded by the chunk being scored, whatever the
+    pruning.
+    """
+
+    dims: np.ndarray  # (k,) dimensions
+    length: int
     episodes: np.ndarray  # (C,) index of the source episode in the bank
     starts: np.ndarray  # (C,) window start inside that episode
     n_before_clustering: int
+
+    def __len__(self) -> int:
+        return int(self.episodes.shape[0])
+
+    def values(self, bank: SeriesBank, rows: slice | np.ndarray = slice(None)) -> np.ndarray:
+        """z-normalised candidates ``(C, k, l)`` (kernel layout) for ``rows``."""
+        mean, inv = bank.stats(self.length)
+        pos = bank.offsets[self.episodes[rows]] + self.starts[rows]
+        return _kw.gather_znorm(bank.data, mean, inv, self.dims, pos, self.length)
+
+
+def bank_extrema(bank: SeriesBank, w_ext: int) -> tuple[np.ndarray, np.ndarray]:
+    """Extrema centres of every (episode, dimension) of ``bank`` as CSR ``(ptr, idx)``."""
+    return _ke.bank_extrema(bank.data, bank.offsets, bank.lengths, int(w_ext))
 
 
 def class_candidates(
@@ -98,40 +118,31 @@ def class_candidates(
     positives: np.ndarray,
     dims: np.ndarray,
     length: int,
-    extrema: dict[tuple[int, int], np.ndarray] | None,
+    extrema: tuple[np.ndarray, np.ndarray] | None,
     d_max: float | None,
     euclid: bool,
 ) -> CandidateSet:
     """Alg. 5 (+ Alg. 6 when ``d_max`` is given) for one class.
 
-    ``extrema`` maps ``(episode, dim)`` to centre indices; ``None`` means no
-    extrema pruning (every window is a candidate).
+    ``extrema`` is the CSR of :func:`bank_extrema`; ``None`` means no
+    extrema pruning (every window of every positive episode is a candidate).
     """
-    eps: list[np.ndarray] = []
-    starts: list[np.ndarray] = []
-    for e in positives:
-        n = int(bank.lengths[e])
-        if n < length:
-            continue
-        if extrema is None:
-            s = np.arange(n - length + 1, dtype=np.int64)
-        else:
-            centres = np.concatenate([extrema[(int(e), int(x))] for x in dims])
-            s = np.unique(np.clip(centres - length // 2, 0, n - length))
-        eps.append(np.full(s.shape[0], e, dtype=np.int64))
-        starts.append(s)
-    if not eps:
-        empty = np.empty((0, dims.shape[0], length))
-        return CandidateSet(empty, np.empty(0, np.int64), np.empty(0, np.int64), 0)
-    ep_arr = np.concatenate(eps)
-    st_arr = np.concatenate(starts)
-    mean, inv = bank.stats(length)
-    values = _kw.gather_znorm(bank.data, mean, inv, dims, bank.offsets[ep_arr] + st_arr, length)
-    n_before = values.shape[0]
-    if d_max is not None and n_before > 0:
-        flat = values.reshape(n_before, -1)
-        nn, _ = _kc.leader_cluster(flat, dims.shape[0], float(d_max), bank.sigma_min, euclid)
-        _, first = np.unique(nn, return_index=True)
-        keep = nn[np.sort(first)]
-        values, ep_arr, st_arr = values[keep], ep_arr[keep], st_arr[keep]
-    return CandidateSet(np.ascontiguousarray(values), ep_arr, st_arr, n_before)
+    dims = np.ascontiguousarray(dims, dtype=np.int64)
+    if extrema is None:
+        ptr = np.zeros(1, dtype=np.int64)
+        idx = np.zeros(0, dtype=np.int64)
+    else:
+        ptr, idx = extrema
+    eps, starts = _ke.candidate_starts(
+        ptr, idx, bank.n_dims, np.ascontiguousarray(positives, dtype=np.int64), dims,
+        bank.lengths, int(length), extrema is not None,
+    )
+    cs = CandidateSet(dims, int(length), eps, starts, int(eps.shape[0]))
+    if d_max is None or len(cs) == 0:
+        return cs
+    values = cs.values(bank)
+    flat = values.reshape(values.shape[0], -1)
+    nn, _ = _kc.leader_cluster(flat, dims.shape[0], float(d_max), bank.sigma_min, euclid)
+    _, first = np.unique(nn, return_index=True)
+    keep = nn[np.sort(first)]
+    return CandidateSet(dims, int(length), eps[keep], starts[keep], cs.n_before_clustering)

@@ -101,11 +101,11 @@ class Episode:
                 v = int(v)
                 if not 0 <= v < n:
                     raise DataError(
-                        f"{where}: event index {v} of {lab!r} is outside the episode "
-                        f"(0..{n - 1})"
+                        f"{where}: event index {v} of {lab!r} is outside the episode (0..{n - 1})"
                     )
                 out.append(v)
-            events[lab] = out
+            if out:  # an empty list says no more than the label itself
+                events[lab] = out
             labels.add(lab)
         object.__setattr__(self, "labels", frozenset(labels))
         object.__setattr__(self, "events", events)
@@ -135,9 +135,7 @@ class Episode:
             return NotImplemented
         if self.labels != other.labels or self.events != other.events:
             return False
-        if self.series.shape != other.series.shape or not np.array_equal(
-            self.series, other.series
-        ):
+        if self.series.shape != other.series.shape or not np.array_equal(self.series, other.series):
             return False
         if (self.times is None) != (other.times is None):
             return False
@@ -225,11 +223,21 @@ class Dataset(Sequence[Episode]):
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Dataset):
             return NotImplemented
-        return (
-            self.dim_names == other.dim_names
-            and self.rate == other.rate
-            and self._episodes == other._episodes
-        )
+        if self.dim_names != other.dim_names or self.rate != other.rate or len(self) != len(other):
+            return False
+        # time stamps compare by value: times=None means arange(n) / rate
+        for a, b, ta, tb in zip(
+            self._episodes, other._episodes, self.times, other.times, strict=True
+        ):
+            if (
+                a.labels != b.labels
+                or a.events != b.events
+                or a.series.shape != b.series.shape
+                or not np.array_equal(a.series, b.series)
+                or not np.array_equal(ta, tb)
+            ):
+                return False
+        return True
 
     __hash__ = None  # type: ignore[assignment]
 

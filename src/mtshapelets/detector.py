@@ -15,7 +15,8 @@ from mtshapelets._bank import SeriesBank, check_metric, check_sigma_min
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, numba_threads
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import threshold as _kt
-from mtshapelets.candidates import PRUNING, class_candidates, extrema_indices
+from mtshapelets._kernels import windows as _kw
+from mtshapelets.candidates import PRUNING, bank_extrema, class_candidates
 from mtshapelets.detection import detect_shapelet, minima_order
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event, Shapelet
@@ -287,12 +288,7 @@ class ShapeletEventDetector(ParamsMixin):
             bank = SeriesBank(series, sigma_min)
             y = {c: np.array([c in lab for lab in label_sets]) for c in classes}
             positives = {c: np.flatnonzero(y[c]) for c in classes}
-            extrema = None
-            if use_extrema:
-                extrema = {}
-                for e in sorted(set().union(*(set(p.tolist()) for p in positives.values()))):
-                    for x in range(n_dims):
-                        extrema[(e, x)] = extrema_indices(series[e][:, x], int(self.w_ext))
+            extrema = bank_extrema(bank, int(self.w_ext)) if use_extrema else None
             best: dict[str, _Best] = {}
             n_candidates = 0
             n_windows = 0
@@ -317,7 +313,7 @@ class ShapeletEventDetector(ParamsMixin):
                             float(self.d_max) if use_cluster else None,
                             euclid,
                         )
-                        n_candidates += sets[c].values.shape[0]
+                        n_candidates += len(sets[c])
                     self._score(bank, sets, y, dims_t, di, li, euclid, dens_neg, best)
                     if progress is not None:
                         progress(
@@ -364,19 +360,28 @@ class ShapeletEventDetector(ParamsMixin):
         return float(value)
 
     def _score(self, bank, sets, y, dims_t, di, li, euclid, dens_neg, best) -> None:
-        """Alg. 2 + Alg. 3 for the candidates of one (dims, length), all classes at once."""
-        order = [c for c in sets if sets[c].values.shape[0] > 0]
+        """Alg. 2 + Alg. 3 for the candidates of one (dims, length), all classes at once.
+
+        Candidates of every class are scored in chunks of at most ``_CHUNK``
+        (one BMD kernel call each), so memory does not grow with their number.
+        """
+        order = [c for c in sets if len(sets[c]) > 0]
         if not order:
             return
-        allq = np.concatenate([sets[c].values for c in order])
         owner = np.concatenate(
-            [np.full(sets[c].values.shape[0], k, dtype=np.int64) for k, c in enumerate(order)]
+            [np.full(len(sets[c]), k, dtype=np.int64) for k, c in enumerate(order)]
         )
-        local = np.concatenate([np.arange(sets[c].values.shape[0]) for c in order])
+        local = np.concatenate([np.arange(len(sets[c])) for c in order])
+        eps = np.concatenate([sets[c].episodes for c in order])
+        starts = np.concatenate([sets[c].starts for c in order])
         dims = np.array(dims_t, dtype=np.int64)
-        for start in range(0, allq.shape[0], _CHUNK):
-            stop = min(start + _CHUNK, allq.shape[0])
-            dmat = bank.bmd(allq[start:stop], dims, euclid)
+        length = sets[order[0]].length
+        mean, inv = bank.stats(length)
+        for start in range(0, owner.shape[0], _CHUNK):
+            stop = min(start + _CHUNK, owner.shape[0])
+            pos = bank.offsets[eps[start:stop]] + starts[start:stop]
+            q = _kw.gather_znorm(bank.data, mean, inv, dims, pos, length)
+            dmat = bank.bmd(q, dims, euclid)
             for k, c in enumerate(order):
                 rows = np.flatnonzero(owner[start:stop] == k)
                 if rows.shape[0] == 0:
@@ -384,32 +389,32 @@ class ShapeletEventDetector(ParamsMixin):
                 delta, gain, dens, kind = _kt.train_many(
                     np.ascontiguousarray(dmat[rows]), y[c], dens_neg
                 )
-                for r, i in enumerate(rows):
-                    cand = int(local[start + i])
-                    rank = (di, li, cand)
-                    cur = best.get(c)
-                    g, e = float(gain[r]), float(dens[r])  # dens: log density
-                    # higher gain, then lower density, then earlier in Alg. 1's order
-                    key = (g, -e, _neg(rank))
-                    if cur is not None and key <= (cur.ig, -cur.dens, _neg(cur.rank)):
-                        continue
-                    cs = sets[c]
-                    shp = Shapelet(
-                        label=c,
-                        values=cs.values[cand].T,
-                        dims=dims_t,
-                        delta=float(delta[r]),
-                        info_gain=g,
-                        density=float(np.exp(e)),
-                        provenance={
-                            "episode": int(cs.episodes[cand]),
-                            "start": int(cs.starts[cand]),
-                            "threshold": _THRESHOLD_KINDS[int(kind[r])],
-                            "candidates": int(cs.values.shape[0]),
-                            "candidates_before_clustering": int(cs.n_before_clustering),
-                        },
-                    )
-                    best[c] = _Best(g, e, rank, shp)
+                # best of this chunk: higher gain, then lower (log) density, then
+                # earlier in Alg. 1's order (dims, length, candidate)
+                r = int(np.lexsort((local[start + rows], dens, -gain))[0])
+                g, e = float(gain[r]), float(dens[r])
+                rank = (di, li, int(local[start + rows[r]]))
+                cur = best.get(c)
+                if cur is not None and (g, -e, _neg(rank)) <= (cur.ig, -cur.dens, _neg(cur.rank)):
+                    continue
+                cs = sets[c]
+                cand = rank[2]
+                shp = Shapelet(
+                    label=c,
+                    values=q[rows[r]].T,
+                    dims=dims_t,
+                    delta=float(delta[r]),
+                    info_gain=g,
+                    density=float(np.exp(e)),
+                    provenance={
+                        "episode": int(cs.episodes[cand]),
+                        "start": int(cs.starts[cand]),
+                        "threshold": _THRESHOLD_KINDS[int(kind[r])],
+                        "candidates": len(cs),
+                        "candidates_before_clustering": int(cs.n_before_clustering),
+                    },
+                )
+                best[c] = _Best(g, e, rank, shp)
 
     # -------------------------------------------------------------- inference
     def _check_input(self, series: object, where: str = "series") -> np.ndarray:

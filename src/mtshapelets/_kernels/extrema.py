@@ -43,3 +43,84 @@ def extrema_centres(x: np.ndarray, order: int) -> np.ndarray:
         _mark(dx, order, 1.0, 1, mark)
         _mark(dx, order, -1.0, 1, mark)
     return np.flatnonzero(mark).astype(np.int64)
+
+
+@njit(**NJIT_FLAGS)
+def bank_extrema(
+    data: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, order: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Extrema centres of every (series, dimension) of a bank, as CSR.
+
+    Entry ``e * D + x`` of the pointer array starts the centres of series
+    ``e``, dimension ``x`` in the index array.
+    """
+    d = data.shape[0]
+    n_series = offsets.shape[0]
+    parts = []
+    ptr = np.zeros(n_series * d + 1, dtype=np.int64)
+    for e in range(n_series):
+        o = offsets[e]
+        n = lengths[e]
+        for x in range(d):
+            c = extrema_centres(data[x, o : o + n].copy(), order)
+            parts.append(c)
+            ptr[e * d + x + 1] = ptr[e * d + x] + c.shape[0]
+    idx = np.empty(ptr[-1], dtype=np.int64)
+    for k in range(len(parts)):
+        idx[ptr[k] : ptr[k + 1]] = parts[k]
+    return ptr, idx
+
+
+@njit(**NJIT_FLAGS)
+def candidate_starts(
+    ext_ptr: np.ndarray,
+    ext_idx: np.ndarray,
+    n_dims: int,
+    positives: np.ndarray,
+    dims: np.ndarray,
+    lengths: np.ndarray,
+    length: int,
+    use_extrema: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Source episode and start of every candidate window of one class (Alg. 5).
+
+    With ``use_extrema`` the windows are centred on the extrema of the
+    dimensions in ``dims`` (clipped into the series, duplicates removed),
+    otherwise every window of every positive episode.  Ordered by episode,
+    then start.
+    """
+    half = length // 2
+    total = 0
+    for e in positives:
+        if lengths[e] >= length:
+            total += lengths[e] - length + 1
+    eps = np.empty(total, dtype=np.int64)
+    starts = np.empty(total, dtype=np.int64)
+    k = 0
+    for e in positives:
+        n = lengths[e]
+        if n < length:
+            continue
+        m = n - length + 1
+        if not use_extrema:
+            for s in range(m):
+                eps[k] = e
+                starts[k] = s
+                k += 1
+            continue
+        mark = np.zeros(m, dtype=np.bool_)
+        for x in dims:
+            base = e * n_dims + x
+            for p in range(ext_ptr[base], ext_ptr[base + 1]):
+                s = ext_idx[p] - half
+                if s < 0:
+                    s = 0
+                elif s > m - 1:
+                    s = m - 1
+                mark[s] = True
+        for s in range(m):
+            if mark[s]:
+                eps[k] = e
+                starts[k] = s
+                k += 1
+    return eps[:k], starts[:k]

@@ -309,7 +309,7 @@ def _infer_rate(times: list[np.ndarray]) -> float:
     # rounding keeps: recover that exact rate, so load(save(ds)) == ds.
     first = next(t for t in times if t.size >= 2)
     guess = 1.0 / (first[1] - first[0])
-    for cand in (guess, *np.nextafter(guess, [0.0, np.inf]), rounded):
+    for cand in (guess, *np.nextafter(guess, [0.0, np.inf])):
         cand = float(cand)
         if abs(cand - rounded) <= 1e-5 * rounded and all(_is_uniform(t, cand) for t in times):
             return cand

@@ -146,8 +146,8 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
     p["dx"] = 2 * zeta * np.sqrt(kx * m)
     p["dy"] = 2 * zeta * np.sqrt(ky * m)
     p["dz"] = 2 * zeta * np.sqrt(kz * m)
-    p["v_stribeck"] = float(rng.uniform(0.008, 0.02))
-    p["sigma0"] = float(rng.uniform(150.0, 400.0))
+    p["v_stribeck"] = float(rng.uniform(0.001, 0.004))
+    p["sigma0"] = float(rng.uniform(800.0, 2000.0))
     p["sigma1"] = float(rng.uniform(0.5, 2.0))
     p["sigma2"] = float(rng.uniform(0.0, 2.0))
     aniso = float(rng.uniform(0.8, 1.0))
@@ -220,16 +220,16 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
     up = np.array([length, 0.0, z_up])
     high = np.array([length, 0.0, z0])
     return [
-        hold(start, rng.uniform(0.3, 1.2), "idle"),
-        minimum_jerk(start, hover, rng.uniform(0.9, 1.5), "approach"),
+        hold(start, rng.uniform(0.2, 0.9), "idle"),
+        minimum_jerk(start, hover, rng.uniform(1.0, 1.6), "approach"),
         cruise(hover, down, rng.uniform(0.012, 0.025), 0.15, "descend"),
         hold(down, rng.uniform(0.25, 0.8), "dwell"),
         cruise(down, end, p["speed"], rng.uniform(0.2, 0.4), "wipe"),
         hold(end, rng.uniform(0.15, 0.6), "stop"),
         minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
-        minimum_jerk(up, high, rng.uniform(0.6, 1.0), "lift"),
+        minimum_jerk(up, high, rng.uniform(1.0, 1.5), "lift"),
         minimum_jerk(high, start, rng.uniform(1.8, 2.8), "retreat"),
-        hold(start, rng.uniform(0.2, 1.0), "rest"),
+        hold(start, rng.uniform(0.2, 0.6), "rest"),
     ]
 
 
