@@ -357,8 +357,8 @@ def idle_baseline() -> dict[str, float]:
     numpy, scipy, numba and mtshapelets loaded).
     """
     import mtshapelets
-    import mtshapelets.detector  # noqa: F401  (the learner and its kernels)
-    import mtshapelets.evaluation  # noqa: F401
+    import mtshapelets.detector  # the learner and its kernels
+    import mtshapelets.evaluation
 
     return {"peak_rss_mb": maxrss_mb(), "version": mtshapelets.__version__}
 
@@ -522,6 +522,35 @@ def warm_up_fit(ds: Any, params: dict[str, Any], n: int = 40) -> float:
 
 
 # ------------------------------------------------------------------ machine/JSON
+#: Environment variables that change how the kernels run; recorded with the results.
+_ENV_KEYS = (
+    "NUMBA_NUM_THREADS",
+    "NUMBA_THREADING_LAYER",
+    "NUMBA_CACHE_DIR",
+    "NUMBA_DISABLE_JIT",
+    "OMP_NUM_THREADS",
+    "OMP_WAIT_POLICY",
+)
+
+
+def _threading_layer() -> str:
+    """numba's threading layer (``omp``, ``tbb``, ``workqueue``), once a parallel kernel ran."""
+    import numba
+
+    @numba.njit(parallel=True, cache=False)
+    def _touch(n: int) -> float:
+        s = 0.0
+        for i in numba.prange(n):
+            s += i
+        return s
+
+    try:
+        _touch(4)
+        return str(numba.threading_layer())
+    except Exception:  # no parallel backend at all
+        return "none"
+
+
 def machine_info() -> dict[str, Any]:
     """CPU, cores, numba threads, library versions, date and load: the context of a run."""
     import numba
@@ -562,6 +591,8 @@ def machine_info() -> dict[str, Any]:
         "mtshapelets": mtshapelets.__version__,
         "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "load_average": load,
+        "threading_layer": _threading_layer(),
+        "env": {k: os.environ[k] for k in _ENV_KEYS if k in os.environ},
     }
 
 

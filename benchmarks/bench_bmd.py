@@ -138,18 +138,33 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     t0 = time.perf_counter()
     fast()  # JIT warm-up (compile or load from cache)
     warm = time.perf_counter() - t0
-    timings, values = _interleaved({"reference": ref, "fast": fast}, cfg["repeat"])
-    diff = float(np.max(np.abs(values["fast"] - values["reference"])))
-    ratio = timings["reference"].best / timings["fast"].best
 
-    # thread scaling of the fast path (1, 2, ..., all threads numba was started with)
+    # thread scaling of the fast path: 1, 2, ..., all threads numba was started
+    # with ("default", what a user gets); every variant is timed in the same
+    # interleaved rounds as the reference, so a drifting load hits all alike
     top = numba.config.NUMBA_NUM_THREADS
     counts = sorted({1, min(2, top), top})
-    scaling = {}
-    for n in counts:
-        with numba_threads(n):
-            tm, _ = _interleaved({"fast": fast}, cfg["repeat"])
-        scaling[n] = tm["fast"]
+
+    def with_threads(n: int) -> Any:
+        def call() -> np.ndarray:
+            with numba_threads(n):
+                return fast()
+
+        return call
+
+    default = numba.get_num_threads()
+    counts = sorted({*counts, default})
+    fns: dict[str, Any] = {"reference": ref}
+    fns.update({f"threads={n}": with_threads(n) for n in counts})
+    timings, values = _interleaved(fns, cfg["repeat"])
+    timings["fast"], values["fast"] = timings[f"threads={default}"], values[f"threads={default}"]
+    diff = float(np.max(np.abs(values["fast"] - values["reference"])))
+    # results must not depend on the number of threads (fixed summation order)
+    thread_diff = max(
+        float(np.max(np.abs(values[f"threads={n}"] - values["fast"]))) for n in counts
+    )
+    ratio = timings["reference"].best / timings["fast"].best
+    scaling = {n: timings[f"threads={n}"] for n in counts}
     ratio_1 = timings["reference"].best / scaling[1].best
 
     # share of windows that take the "only centre" branch of Eq. 2
@@ -175,6 +190,8 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
         "ratio": ratio,
         "ratio_1_thread": ratio_1,
         "max_abs_diff": diff,
+        "max_abs_diff_between_thread_counts": thread_diff,
+        "default_threads": default,
         "threads": {str(n): t.to_dict() for n, t in scaling.items()},
         "numba_threads": top,
         "quick": quick,
@@ -183,16 +200,17 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     rows = [
         row(NAME, f"cdist reference ({size})",
             f"{fmt_s(timings['reference'].best)} ({figures['reference_gcells_s']:.2f} Gcells/s)"),
-        row(NAME, f"bmd_matrix, {top} threads",
+        row(NAME, f"bmd_matrix (default: {default} threads)",
             f"{fmt_s(timings['fast'].best)} ({figures['fast_gcells_s']:.2f} Gcells/s)"),
         row(NAME, "speed-up vs reference (same run)", f"{ratio:.1f}x",
             f">= {TARGET_RATIO:g}x", ok=None if quick else ratio >= TARGET_RATIO),
         row(NAME, "speed-up, bmd_matrix on 1 thread", f"{ratio_1:.1f}x"),
         row(NAME, "max |fast - reference|", f"{diff:.1e}", f"<= {TARGET_MAX_DIFF:g}",
             ok=diff <= TARGET_MAX_DIFF),
+        row(NAME, "max |1 thread - N threads|", f"{thread_diff:.1e}", "0", ok=thread_diff == 0),
     ]
     for n, t in scaling.items():
-        rows.append(row(NAME, f"bmd_matrix, {n} thread{'s' if n > 1 else ''}",
+        rows.append(row(NAME, f"scaling: bmd_matrix, {n} thread{'s' if n > 1 else ''}",
                         f"{fmt_s(t.best)} ({cells / t.best / 1e9:.2f} Gcells/s, "
                         f"x{scaling[1].best / t.best:.2f})"))
     return {"figures": figures, "rows": rows}

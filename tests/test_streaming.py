@@ -493,12 +493,23 @@ def _simulator():
         return None
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(_simulator() is None, reason="simulator not available yet")
 def test_equivalence_on_every_simulated_episode():
+    """Online == offline on every episode of a simulated set, model fitted on it.
+
+    The default set (460 episodes, default learning parameters) takes minutes
+    to fit on 2 cores; it runs with ``MTSHAPELETS_FULL_CHECKS=1`` and in
+    ``python -m benchmarks.bench_streaming --full``.  By default: the default
+    simulator, 40 episodes, lengths 15/30.
+    """
     import mtshapelets as mts
 
-    ds = _simulator()(seed=0)
-    det = mts.ShapeletEventDetector().fit(ds.series, ds.labels)
+    full = os.environ.get("MTSHAPELETS_FULL_CHECKS") == "1"
+    ds = _simulator()(seed=0) if full else _simulator()(n_episodes=40, seed=0)
+    params = {} if full else {"sl_max": 30, "n_lengths": 2}
+    det = mts.ShapeletEventDetector(**params).fit(ds.series, ds.labels)
+    assert len(det.classes_) >= 5
     stream = det.stream()
     rng = np.random.default_rng(0)
     n_events = 0
@@ -507,4 +518,4 @@ def test_equivalence_on_every_simulated_episode():
         got = feed(stream, series, "random" if i % 2 else None, rng)
         assert_same(got, ref)
         n_events += len(ref)
-    assert n_events > 0
+    assert n_events > len(ds.series) // 2

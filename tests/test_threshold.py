@@ -102,3 +102,19 @@ def test_bad_input():
         train_threshold([0.1, 0.2], [1])
     with pytest.raises(ValueError, match="NaN"):
         train_threshold([0.1, np.nan], [1, 0])
+
+
+def test_windowed_log_kde_matches_scipy_far_and_near():
+    from scipy.stats import gaussian_kde
+
+    from mtshapelets._kernels.threshold import log_kde, log_kde_sorted, scott_bandwidth
+
+    rng = np.random.default_rng(7)
+    for n in (2, 5, 60, 400):
+        data = np.sort(np.r_[rng.normal(0.3, 0.05, n // 2), rng.normal(1.5, 0.2, n - n // 2)])
+        h = scott_bandwidth(data)
+        ref = gaussian_kde(data)
+        for x in (-3.0, 0.0, 0.31, 0.9, 1.5, 40.0):
+            assert log_kde_sorted(x, data, h) == pytest.approx(log_kde(x, data, h), rel=1e-12)
+            if x < 5:
+                assert log_kde(x, data, h) == pytest.approx(ref.logpdf(x)[0], rel=1e-9)

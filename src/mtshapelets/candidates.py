@@ -77,8 +77,9 @@ def leader_cluster(
     if c.shape[0] == 0:
         return np.empty(0, dtype=np.int64)
     flat = np.ascontiguousarray(c.reshape(c.shape[0], -1))
-    nn, _ = _kc.leader_cluster(flat, c.shape[1], float(d_max), float(sigma_min),
-                               metric == "euclidean")
+    nn, _ = _kc.leader_cluster(
+        flat, c.shape[1], float(d_max), float(sigma_min), metric == "euclidean"
+    )
     _, first = np.unique(nn, return_index=True)
     return nn[np.sort(first)]
 
@@ -134,15 +135,60 @@ def class_candidates(
     else:
         ptr, idx = extrema
     eps, starts = _ke.candidate_starts(
-        ptr, idx, bank.n_dims, np.ascontiguousarray(positives, dtype=np.int64), dims,
-        bank.lengths, int(length), extrema is not None,
+        ptr,
+        idx,
+        bank.n_dims,
+        np.ascontiguousarray(positives, dtype=np.int64),
+        dims,
+        bank.lengths,
+        int(length),
+        extrema is not None,
     )
     cs = CandidateSet(dims, int(length), eps, starts, int(eps.shape[0]))
-    if d_max is None or len(cs) == 0:
+    if d_max is None:
         return cs
-    values = cs.values(bank)
-    flat = values.reshape(values.shape[0], -1)
-    nn, _ = _kc.leader_cluster(flat, dims.shape[0], float(d_max), bank.sigma_min, euclid)
-    _, first = np.unique(nn, return_index=True)
-    keep = nn[np.sort(first)]
-    return CandidateSet(dims, int(length), eps[keep], starts[keep], cs.n_before_clustering)
+    return cluster_sets(bank, [cs], float(d_max), euclid)[0]
+
+
+def cluster_sets(
+    bank: SeriesBank, sets: list[CandidateSet], d_max: float, euclid: bool
+) -> list[CandidateSet]:
+    """Alg. 6 on several candidate sets of one (dims, length), in parallel.
+
+    Each set is clustered on its own (one set per class); the result keeps
+    the distinct 1-NN of the cluster centres, in the order the clusters formed.
+    """
+    if not sets:
+        return []
+    dims, length = sets[0].dims, sets[0].length
+    sizes = np.array([len(cs) for cs in sets], dtype=np.int64)
+    ptr = np.zeros(len(sets) + 1, dtype=np.int64)
+    ptr[1:] = np.cumsum(sizes)
+    positions = np.concatenate([bank.offsets[cs.episodes] + cs.starts for cs in sets]).astype(
+        np.int64
+    )
+    mean, inv = bank.stats(length)
+    # largest first, dealt alternately to the two halves that prange hands to
+    # two threads, so neither gets all the big classes
+    by_size = np.argsort(-sizes, kind="stable")
+    order = np.concatenate([by_size[0::2], by_size[1::2]]).astype(np.int64)
+    kept, count = _kc.cluster_groups(
+        bank.data,
+        mean,
+        inv,
+        dims,
+        positions,
+        ptr,
+        order,
+        length,
+        float(d_max),
+        bank.sigma_min,
+        euclid,
+    )
+    out = []
+    for g, cs in enumerate(sets):
+        keep = kept[ptr[g] : ptr[g] + count[g]]
+        out.append(
+            CandidateSet(dims, length, cs.episodes[keep], cs.starts[keep], cs.n_before_clustering)
+        )
+    return out

@@ -16,7 +16,7 @@ from mtshapelets._estimator import ParamsMixin, check_is_fitted, numba_threads
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import threshold as _kt
 from mtshapelets._kernels import windows as _kw
-from mtshapelets.candidates import PRUNING, bank_extrema, class_candidates
+from mtshapelets.candidates import PRUNING, bank_extrema, class_candidates, cluster_sets
 from mtshapelets.detection import detect_shapelet, minima_order
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event, Shapelet
@@ -305,15 +305,14 @@ class ShapeletEventDetector(ParamsMixin):
                             np.maximum(bank.lengths[positives[c]] - length + 1, 0).sum()
                         )
                         sets[c] = class_candidates(
-                            bank,
-                            positives[c],
-                            dims,
-                            length,
-                            extrema,
-                            float(self.d_max) if use_cluster else None,
-                            euclid,
+                            bank, positives[c], dims, length, extrema, None, euclid
                         )
-                        n_candidates += len(sets[c])
+                    if use_cluster:
+                        clustered = cluster_sets(
+                            bank, list(sets.values()), float(self.d_max), euclid
+                        )
+                        sets = dict(zip(sets, clustered, strict=True))
+                    n_candidates += sum(len(cs) for cs in sets.values())
                     self._score(bank, sets, y, dims_t, di, li, euclid, dens_neg, best)
                     if progress is not None:
                         progress(

@@ -12,17 +12,18 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_REDUCE_FLAGS
+from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS, NJIT_REDUCE_FLAGS
 from mtshapelets._kernels.stats import znorm_1d
+from mtshapelets._kernels.windows import gather_znorm_serial
 
 
-@njit(**NJIT_PARALLEL_REDUCE_FLAGS)
+@njit(**NJIT_REDUCE_FLAGS)
 def dist_to(flat: np.ndarray, rows: np.ndarray, v: np.ndarray, euclid: bool) -> np.ndarray:
-    """Distance of ``flat[rows[i]]`` to ``v`` for every ``i``."""
+    """Distance of ``flat[rows[i]]`` to ``v`` for every ``i`` (serial: called in a loop)."""
     n = rows.shape[0]
     cells = v.shape[0]
     out = np.empty(n)
-    for i in prange(n):
+    for i in range(n):
         r = flat[rows[i]]
         s = 0.0
         if euclid:
@@ -91,3 +92,49 @@ def leader_cluster(
         d = dist_to(flat, all_rows, centres[j], euclid)
         nn[j] = np.argmin(d)
     return nn, np.array(sizes, dtype=np.int64)
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
+def cluster_groups(
+    data: np.ndarray,
+    mean: np.ndarray,
+    inv: np.ndarray,
+    dims: np.ndarray,
+    positions: np.ndarray,
+    ptr: np.ndarray,
+    order: np.ndarray,
+    length: int,
+    d_max: float,
+    sigma_min: float,
+    euclid: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Alg. 6 on several independent groups (one per class) in parallel.
+
+    Group ``g`` is ``positions[ptr[g]:ptr[g+1]]`` (absolute window starts in
+    the bank).  Groups run in the sequence ``order`` (largest first, so the
+    threads stay balanced).  Returns ``(kept, count)``: the distinct 1-NN of
+    group ``g``'s centres are ``kept[ptr[g]:ptr[g] + count[g]]``, as indices
+    into that group, in the order the clusters formed.
+    """
+    n_groups = ptr.shape[0] - 1
+    k = dims.shape[0]
+    kept = np.empty(ptr[-1], dtype=np.int64)
+    count = np.zeros(n_groups, dtype=np.int64)
+    for t in prange(n_groups):
+        g = order[t]
+        a = ptr[g]
+        b = ptr[g + 1]
+        if b == a:
+            continue
+        vals = gather_znorm_serial(data, mean, inv, dims, positions[a:b], length)
+        flat = vals.reshape(b - a, k * length)
+        nn, _ = leader_cluster(flat, k, d_max, sigma_min, euclid)
+        seen = np.zeros(b - a, dtype=np.bool_)
+        c = 0
+        for j in range(nn.shape[0]):
+            if not seen[nn[j]]:
+                seen[nn[j]] = True
+                kept[a + c] = nn[j]
+                c += 1
+        count[g] = c
+    return kept, count

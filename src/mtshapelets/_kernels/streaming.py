@@ -26,11 +26,15 @@ series column, and the event output of the last single-sample update
 
 Every profile value is computed with exactly the arithmetic of the offline
 kernels (:func:`mtshapelets._kernels.stats.window_mean_std`: the sum then the
-sum of squared deviations, in sample order; then
+sum of squared deviations, in sample order; the scale of
+:func:`mtshapelets._kernels.stats.bank_stats`; then
 :func:`mtshapelets._kernels.distance._accumulate_block`: dimensions outer,
-window position inner, one accumulator), so the online profile is bit for
-bit the offline one and strict-minimum comparisons (ties included) decide
-the same way.
+window positions in groups of four summed pairwise ``(c0 + c1) + (c2 + c3)``
+and added to one accumulator, the remainder one by one), so the online
+profile is bit for bit the offline one and strict-minimum comparisons (ties
+included) decide the same way.  Whoever changes the order of those sums must
+change it here too: ``tests/test_streaming.py`` compares the two bit for
+bit.
 """
 
 from __future__ import annotations
@@ -162,15 +166,31 @@ def _step(
             sc = F[f_sc + pair]
             start = f_buf + dim * width + end - length + 1
             qrow = q0 + xi * length
+            # four cells summed pairwise, then added: the order of the offline kernel
+            j = 0
             if euclid:
-                for j in range(length):
-                    z = (F[start + j] - mu) * sc
-                    e = F[qrow + j] - z
+                while j + 4 <= length:
+                    d0 = F[qrow + j] - (F[start + j] - mu) * sc
+                    d1 = F[qrow + j + 1] - (F[start + j + 1] - mu) * sc
+                    d2 = F[qrow + j + 2] - (F[start + j + 2] - mu) * sc
+                    d3 = F[qrow + j + 3] - (F[start + j + 3] - mu) * sc
+                    acc += (d0 * d0 + d1 * d1) + (d2 * d2 + d3 * d3)
+                    j += 4
+                while j < length:
+                    e = F[qrow + j] - (F[start + j] - mu) * sc
                     acc += e * e
+                    j += 1
             else:
-                for j in range(length):
-                    z = (F[start + j] - mu) * sc
-                    acc += abs(F[qrow + j] - z)
+                while j + 4 <= length:
+                    d0 = abs(F[qrow + j] - (F[start + j] - mu) * sc)
+                    d1 = abs(F[qrow + j + 1] - (F[start + j + 1] - mu) * sc)
+                    d2 = abs(F[qrow + j + 2] - (F[start + j + 2] - mu) * sc)
+                    d3 = abs(F[qrow + j + 3] - (F[start + j + 3] - mu) * sc)
+                    acc += (d0 + d1) + (d2 + d3)
+                    j += 4
+                while j < length:
+                    acc += abs(F[qrow + j] - (F[start + j] - mu) * sc)
+                    j += 1
         val = acc / (length * k)
         if euclid:
             val = np.sqrt(val)

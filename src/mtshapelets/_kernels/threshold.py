@@ -1,16 +1,14 @@
 """Threshold selection of Alg. 3: Gaussian KDEs, the 0.5 crossings of ``P_c``, IG.
 
-``P_c(d) = 0.5`` exactly where ``g(d) = p_c f_c(d) - p̄_c f̄_c(d)`` changes sign,
-so the crossings are the roots of ``g``.  The split ``BMD < delta`` only
-changes when ``delta`` passes one of the sorted distinct BMD values, so the
-real line falls into intervals ``(u_k, u_{k+1}]`` of constant information
-gain.  The kernel ranks those intervals by gain and searches for roots of
-``g`` interval by interval, best first, stopping at the first gain level that
-holds a root: that root is the argmax of Alg. 3 without sampling ``g`` on a
-global grid.  Inside an interval ``g`` is sampled at a spacing of a quarter of
-the smaller bandwidth (so two roots closer than that could be missed, the
-same resolution a grid search would need) and each sign change is refined by
-the Illinois method to ``1e-12`` relative.
+``P_c(d) = 0.5`` exactly where ``g(d) = log(p_c f_c(d)) - log(p̄_c f̄_c(d))``
+changes sign, so the crossings are the roots of ``g`` (in log space nothing
+underflows).  The split ``BMD < delta`` only changes when ``delta`` passes one
+of the sorted distinct BMD values, so the line between the smallest and the
+largest distance falls into intervals ``(u_k, u_{k+1}]`` of constant
+information gain.  A certified sweep (:func:`_sweep_roots`) finds every root
+there while evaluating ``g`` only where it comes near zero; each sign change
+is refined by the Illinois method to ``1e-12`` relative, and the root in the
+interval of highest gain wins (ties: lower density, then smaller ``delta``).
 """
 
 from __future__ import annotations
@@ -66,6 +64,34 @@ def log_kde(x: float, data: np.ndarray, h: float) -> float:
 
 
 @njit(**NJIT_FLAGS)
+def log_kde_sorted(x: float, data: np.ndarray, h: float) -> float:
+    """:func:`log_kde` for ascending ``data``, summing only the terms that matter.
+
+    Terms smaller than ``exp(-40)`` times the largest (the nearest point's)
+    are skipped; with ``n`` points that changes the log by at most
+    ``n * 4e-18``, so the cost is a binary search plus the points within a
+    few bandwidths of ``x``.
+    """
+    n = data.shape[0]
+    i = np.searchsorted(data, x)
+    dmin = np.inf
+    if i < n:
+        dmin = data[i] - x
+    if i > 0 and x - data[i - 1] < dmin:
+        dmin = x - data[i - 1]
+    umin = dmin / h
+    r = h * np.sqrt(umin * umin + 80.0)
+    lo = np.searchsorted(data, x - r)
+    hi = np.searchsorted(data, x + r, side="right")
+    base = 0.5 * umin * umin
+    s = 0.0
+    for k in range(lo, hi):
+        u = (x - data[k]) / h
+        s += np.exp(base - 0.5 * u * u)
+    return -base + np.log(s) - np.log(n * h * SQRT_2PI)
+
+
+@njit(**NJIT_FLAGS)
 def kde(x: float, data: np.ndarray, h: float) -> float:
     """Gaussian KDE with bandwidth ``h`` evaluated at ``x``."""
     return np.exp(log_kde(x, data, h))
@@ -97,9 +123,9 @@ def _g(x, pos, hp, wp, neg, hn, wn):
 
     In log space it never underflows, so crossings far from both classes
     (where both densities are below the smallest float) are still found.
-    ``wp``/``wn`` are the log priors.
+    ``wp``/``wn`` are the log priors; ``pos``/``neg`` are sorted.
     """
-    return (wp + log_kde(x, pos, hp)) - (wn + log_kde(x, neg, hn))
+    return (wp + log_kde_sorted(x, pos, hp)) - (wn + log_kde_sorted(x, neg, hn))
 
 
 @njit(**NJIT_FLAGS)
@@ -132,29 +158,60 @@ def _illinois(a, b, ga, gb, pos, hp, wp, neg, hn, wn):
 
 
 @njit(**NJIT_FLAGS)
-def _roots_in(lo, hi, step, pos, hp, wp, neg, hn, wn, out):
-    """Roots of g in ``(lo, hi]`` (written to ``out``); returns how many."""
-    n_pts = int(np.ceil((hi - lo) / step)) + 1
-    if n_pts < 2:
-        n_pts = 2
-    if n_pts > 64:
-        n_pts = 64
+def _lipschitz(a, b, pos, hp, neg, hn):
+    """Bound on ``|g'|`` over ``[a, b]``.
+
+    ``d/dx log f(x) = -sum_i w_i (x - d_i) / h**2`` with weights summing to
+    one, so its size is at most ``max_i |x - d_i| / h**2``; over ``x`` in
+    ``[a, b]`` that maximum sits at an end of the interval and an end of the
+    (sorted) data.
+    """
+    mp = max(abs(a - pos[0]), abs(a - pos[-1]), abs(b - pos[0]), abs(b - pos[-1]))
+    mn = max(abs(a - neg[0]), abs(a - neg[-1]), abs(b - neg[0]), abs(b - neg[-1]))
+    return mp / (hp * hp) + mn / (hn * hn)
+
+
+@njit(**NJIT_FLAGS)
+def _sweep_roots(uniq, m, step, pos, hp, wp, neg, hn, wn, roots, where):
+    """All roots of ``g`` in ``(u_0, u_{m-1}]``, found by a certified sweep.
+
+    Walking from ``u_0`` upwards with ``g`` known exactly at one point ``x``,
+    ``|g(x)| > L (b - x)`` (``L`` from :func:`_lipschitz`) proves that ``g``
+    has no root in ``(x, b]``, so most of the line is crossed without
+    evaluating ``g``; otherwise ``g`` is evaluated a little further on (by
+    ``|g(x)| / L``, at least ``step``, at most the next distance value) and a
+    sign change is refined by the Illinois method.  Two roots closer together
+    than ``step`` inside one gap can be missed; nothing else.
+
+    Writes roots to ``roots`` and the split each falls in (``u_s < x <=
+    u_{s+1}``) to ``where``; returns how many (at most ``roots.shape[0]``).
+    """
     found = 0
-    xa = lo
-    ga = _g(xa, pos, hp, wp, neg, hn, wn)
-    for p in range(1, n_pts):
-        xb = lo + (hi - lo) * p / (n_pts - 1) if p < n_pts - 1 else hi
-        gb = _g(xb, pos, hp, wp, neg, hn, wn)
-        if gb == 0.0:
-            if found < out.shape[0]:
-                out[found] = xb
+    cur = uniq[0]
+    gcur = _g(cur, pos, hp, wp, neg, hn, wn)
+    for s in range(m - 1):
+        b = uniq[s + 1]
+        while cur < b:
+            lip = _lipschitz(cur, b, pos, hp, neg, hn)
+            if gcur != 0.0 and abs(gcur) > lip * (b - cur) * (1.0 + 1e-9) + 1e-12:
+                break  # certified: no root in (cur, b]
+            nxt = cur + abs(gcur) / lip if lip > 0.0 else b
+            if nxt < cur + step:
+                nxt = cur + step
+            if nxt > b:
+                nxt = b
+            gn = _g(nxt, pos, hp, wp, neg, hn, wn)
+            x = np.nan
+            if gn == 0.0:
+                x = nxt
+            elif gcur != 0.0 and (gcur > 0.0) != (gn > 0.0):
+                x = _illinois(cur, nxt, gcur, gn, pos, hp, wp, neg, hn, wn)
+            if not np.isnan(x) and found < roots.shape[0]:
+                roots[found] = x
+                where[found] = s
                 found += 1
-        elif ga != 0.0 and (ga > 0.0) != (gb > 0.0):
-            if found < out.shape[0]:
-                out[found] = _illinois(xa, xb, ga, gb, pos, hp, wp, neg, hn, wn)
-                found += 1
-        xa = xb
-        ga = gb
+            cur = nxt
+            gcur = gn
     return found
 
 
@@ -235,31 +292,27 @@ def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool):
     wn = np.log(1.0 - pos_all / n_all) if pos_all < n_all else -np.inf
 
     if kde_ok and n_split > 0:
-        step = 0.25 * min(hp, hn)
-        rank = np.argsort(-gains, kind="mergesort")
-        roots = np.empty(8)
-        r = 0
-        while r < n_split:
-            level = gains[rank[r]]
-            best_delta = np.inf
-            best_dens = np.inf
-            any_root = False
-            while r < n_split and gains[rank[r]] == level:
-                s = rank[r]
-                nr = _roots_in(uniq[s], uniq[s + 1], step, pos, hp, wp, neg, hn, wn, roots)
-                for q in range(nr):
-                    x = roots[q]
-                    # the split at x must be split s: u_s < x <= u_{s+1}
-                    if not (uniq[s] < x <= uniq[s + 1]):
-                        continue
-                    dens = log_kde(x, neg, hn) if density_of_negatives else log_kde(x, pos, hp)
-                    if not any_root or dens < best_dens or (dens == best_dens and x < best_delta):
-                        best_delta = x
-                        best_dens = dens
-                        any_root = True
-                r += 1
-            if any_root:
-                return best_delta, level, best_dens, KIND_KDE
+        roots = np.empty(4 * m + 8)
+        where = np.empty(4 * m + 8, dtype=np.int64)
+        nr = _sweep_roots(uniq, m, 0.25 * min(hp, hn), pos, hp, wp, neg, hn, wn, roots, where)
+        best_gain = -1.0
+        best_delta = np.inf
+        best_dens = np.inf
+        for q in range(nr):
+            x = roots[q]
+            gain = gains[where[q]]
+            if gain < best_gain:
+                continue
+            if density_of_negatives:
+                dens = log_kde_sorted(x, neg, hn)
+            else:
+                dens = log_kde_sorted(x, pos, hp)
+            if gain > best_gain or dens < best_dens or (dens == best_dens and x < best_delta):
+                best_gain = gain
+                best_delta = x
+                best_dens = dens
+        if nr > 0:
+            return best_delta, best_gain, best_dens, KIND_KDE
     # fallback: midpoint of the best split by information gain (ties: lowest split)
     kind = KIND_NO_CROSSING if kde_ok else KIND_DEGENERATE
     if n_split > 0:
@@ -276,9 +329,9 @@ def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool):
         delta = 0.0
         gain = 0.0
     if density_of_negatives:
-        dens = log_kde(delta, neg, hn) if hn > 0.0 else np.inf
+        dens = log_kde_sorted(delta, neg, hn) if hn > 0.0 else np.inf
     else:
-        dens = log_kde(delta, pos, hp) if hp > 0.0 else np.inf
+        dens = log_kde_sorted(delta, pos, hp) if hp > 0.0 else np.inf
     return delta, gain, dens, kind
 
 

@@ -5,7 +5,31 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mtshapelets._config import NJIT_PARALLEL_FLAGS
+from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
+
+
+@njit(**NJIT_FLAGS)
+def gather_znorm_serial(
+    data: np.ndarray,
+    mean: np.ndarray,
+    inv: np.ndarray,
+    dims: np.ndarray,
+    positions: np.ndarray,
+    length: int,
+) -> np.ndarray:
+    """Gather like :func:`gather_znorm`, serially (for use inside other parallel kernels)."""
+    c = positions.shape[0]
+    k = dims.shape[0]
+    out = np.empty((c, k, length))
+    for i in range(c):
+        p = positions[i]
+        for xi in range(k):
+            row = dims[xi]
+            mu = mean[row, p]
+            sc = inv[row, p]
+            for j in range(length):
+                out[i, xi, j] = (data[row, p + j] - mu) * sc
+    return out
 
 
 @njit(**NJIT_PARALLEL_FLAGS)

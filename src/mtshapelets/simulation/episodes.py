@@ -181,12 +181,12 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
         fx_peak = max(mu_s * n0, mu_k * n_peak)
         box_m = _u(rng, sc.box_mass)
         box_mu = _u(rng, sc.box_friction)
-        box_mus = box_mu * float(rng.uniform(1.1, 1.4))
+        box_mus = box_mu * float(rng.uniform(1.3, 1.8))
         if kind == "movable_box":
             fx_peak = mu_k * n0 + 1.3 * box_mus * box_m * GRAVITY
         if kind.startswith("screw"):
-            n_peak += 1.5
-            fx_peak += 2.0
+            n_peak += 2.0
+            fx_peak += 3.0
         if kind.startswith("slide"):
             fx_peak += 2.0
         if np.hypot(n_peak, fx_peak) <= MAX_FORCE:
@@ -217,13 +217,16 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
     hover = np.array([0.0, 0.0, z_hover])
     down = np.array([0.0, 0.0, z_wipe])
     end = np.array([length, 0.0, z_wipe])
-    up = np.array([length, 0.0, z_up])
-    high = np.array([length, 0.0, z0])
+    # the release lifts and backs off a little along the path (up and back
+    # towards the start, where the retreat goes anyway)
+    back = float(rng.uniform(0.005, 0.02))
+    up = np.array([length - back, 0.0, z_up])
+    high = np.array([length - back, 0.0, z0])
     return [
         hold(start, rng.uniform(0.2, 0.9), "idle"),
-        minimum_jerk(start, hover, rng.uniform(1.0, 1.6), "approach"),
+        minimum_jerk(start, hover, rng.uniform(0.9, 1.4), "approach"),
         cruise(hover, down, rng.uniform(0.012, 0.025), 0.15, "descend"),
-        hold(down, rng.uniform(0.25, 0.8), "dwell"),
+        hold(down, rng.uniform(0.1, 0.4), "dwell"),
         cruise(down, end, p["speed"], rng.uniform(0.2, 0.4), "wipe"),
         hold(end, rng.uniform(0.15, 0.6), "stop"),
         minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
@@ -260,11 +263,11 @@ def _environment(
         slack = length - EVENT_START_MARGIN - EVENT_END_MARGIN - (k - 1) * SCREW_SPACING
         at = EVENT_START_MARGIN + np.sort(rng.uniform(0, slack, k)) + SCREW_SPACING * np.arange(k)
         h = rng.uniform(sc.screw_height[0], sc.screw_height[1], k)
-        ride = h * rng.uniform(0.8, 1.5, k)
-        catch = h * rng.uniform(250.0, 450.0, k) * (1 + 0.15 * p["n0"])
+        ride = h * rng.uniform(1.2, 2.5, k)
+        catch = h * rng.uniform(400.0, 800.0, k) * (1 + 0.2 * p["n0"])
         screws = {
             "x": at + hl + env["screw_r"] - ride,
-            "dn": p["ks"] * rng.uniform(0.15, 0.35, k) * h,
+            "dn": p["ks"] * rng.uniform(0.25, 0.5, k) * h,
             "k": catch / ride,
             "ride": ride,
         }

@@ -111,7 +111,7 @@ class Scenario:
         screws, a box beside the path) draw from the upper part.
     normal_force : (float, float), default (1.0, 5.5)
         Set-point of the normal force on a level table (N).
-    force_change : (float, float), default (1.2, 3.0)
+    force_change : (float, float), default (3.0, 6.0)
         Change of the normal force over a wipe along a tilted table (N),
         up for ``force_inc``, down for ``force_dec``.
     friction : (float, float), default (0.3, 0.7)
@@ -172,7 +172,7 @@ class Scenario:
     speed: Range = (0.046, 0.055)
     wipe_length: Range = (0.20, 0.45)
     normal_force: Range = (1.0, 5.5)
-    force_change: Range = (1.2, 3.0)
+    force_change: Range = (3.0, 6.0)
     friction: Range = (0.3, 0.7)
     static_friction_ratio: Range = (1.15, 1.5)
     sponge_angle: Range = (0.0, math.pi / 4)

@@ -1,0 +1,266 @@
+"""One full ``fit`` on 90 % of the default data set, and a full 10-fold cross-validation.
+
+* ``fit``: the default simulated set (460 episodes, seed 0), split 90 / 10
+  with :func:`mtshapelets.evaluation.train_test_split` (seed 0, 414 training
+  episodes), paper parameters (the detector's defaults: ``sl_max=50``,
+  ``n_lengths=3``, ``d_max=0.5``, ``w_ext=25``, ``pruning="both"``,
+  ``sigma_min`` estimated).  It runs in a fresh interpreter: load, JIT
+  warm-up with a small fit of the same parameters, then the timed fit; the
+  child reports its peak RSS, and an idle child (package imported, nothing
+  done) gives the baseline that is subtracted.
+* ``cv``: :func:`mtshapelets.evaluation.cross_validate` with 10 folds (seed
+  0), after a JIT warm-up, in its own child: total wall time, fit times per
+  fold, average precision and recall.
+* ``profile_fit``: cProfile of one fit, top functions by cumulative time
+  (``python -m benchmarks.run --only fit --profile``).
+
+Acceptance (issue 4): fit <= 1.5 s after warm-up, peak RSS of a fit
+<= 300 MB, 10-fold cross-validation <= 20 s.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from benchmarks._common import (
+    DEFAULT_MEM_LIMIT_MB,
+    DEFAULT_TIMEOUT_S,
+    PAPER_PARAMS,
+    DataRef,
+    fmt_num,
+    fmt_s,
+    log,
+    maxrss_mb,
+    row,
+    run_isolated,
+    warm_up_fit,
+)
+
+TARGET_FIT_S = 1.5
+TARGET_CV_S = 20.0
+TARGET_RSS_MB = 300.0
+
+#: What the paper / its released code took (issue 4 and Table IIb).
+PAPER_FIT = "27.7 s, 1,982 cand.; released code here: 35-60 s, 860 MB"
+PAPER_CV = "released code here: 6.5 min"
+
+
+def _split(ds: Any, fraction: float, seed: int, min_class_episodes: int) -> tuple[Any, Any]:
+    from mtshapelets.evaluation import train_test_split
+
+    return train_test_split(ds, fraction, seed, min_class_episodes=min_class_episodes)
+
+
+def fit_case(
+    data: dict[str, Any],
+    params: dict[str, Any],
+    train_fraction: float = 0.9,
+    seed: int = 0,
+    min_class_episodes: int = 3,
+    repeat_budget_s: float = 10.0,
+    max_repeat: int = 3,
+) -> dict[str, Any]:
+    """Child target: load, warm up, time the fit (repeated while cheap), report RSS."""
+    from mtshapelets.detector import ShapeletEventDetector
+
+    rss_imported = maxrss_mb()
+    ds = DataRef(**data).load()
+    train, _ = _split(ds, train_fraction, seed, min_class_episodes)
+    warm = warm_up_fit(train, params)
+    rss_before = maxrss_mb()
+    times = []
+    det = None
+    while True:
+        det = ShapeletEventDetector(**params)
+        t0 = time.perf_counter()
+        det.fit(train.series, train.labels)
+        times.append(time.perf_counter() - t0)
+        if len(times) == 1:
+            rss_after = maxrss_mb()  # the peak of the first fit (later ones reuse memory)
+        if len(times) >= max_repeat or sum(times) + times[-1] > repeat_budget_s:
+            break
+    return {
+        "n_train": len(train),
+        "fit_s": min(times),
+        "fit_times_s": times,
+        "warmup_s": warm,
+        "n_candidates": int(det.n_candidates_),
+        "n_windows": int(det.n_windows_),
+        "sigma_min": float(det.sigma_min_),
+        "classes": list(det.classes_),
+        "rss_imported_mb": rss_imported,
+        "rss_before_fit_mb": rss_before,
+        "rss_peak_mb": rss_after,
+    }
+
+
+def cv_case(
+    data: dict[str, Any], params: dict[str, Any], folds: int = 10, seed: int = 0
+) -> dict[str, Any]:
+    """Child target: warm up, then time a full k-fold cross-validation."""
+    from mtshapelets.evaluation import cross_validate
+
+    ds = DataRef(**data).load()
+    warm = warm_up_fit(ds, params)
+    t0 = time.perf_counter()
+    cv = cross_validate(ds, params, folds=folds, seed=seed, progress=lambda m: log(f"cv: {m}"))
+    wall = time.perf_counter() - t0
+    doc = cv.to_json_dict()
+    return {
+        "wall_s": wall,
+        "warmup_s": warm,
+        "folds": folds,
+        "fit_seconds": doc["fit_seconds"],
+        "fit_total_s": float(sum(doc["fit_seconds"])),
+        "candidates": doc["candidates"],
+        "average": doc["average"],
+        "classes": {
+            c: {k: m[k] for k in ("events", "tp", "fp", "fn", "precision", "recall")}
+            for c, m in doc["classes"].items()
+        },
+        "sigma_min": [f.sigma_min for f in cv.folds],
+    }
+
+
+def profile_fit(data: DataRef, params: dict[str, Any] | None = None, top: int = 30) -> str:
+    """cProfile of one 90 % fit (after warm-up), top ``top`` functions by cumulative time."""
+    import cProfile
+    import io
+    import pstats
+
+    from mtshapelets.detector import ShapeletEventDetector
+
+    params = dict(PAPER_PARAMS if params is None else params)
+    ds = data.load()
+    train, _ = _split(ds, 0.9, 0, 3 if data.source == "simulated" else 1)
+    warm_up_fit(train, params)
+    det = ShapeletEventDetector(**params)
+    prof = cProfile.Profile()
+    prof.runcall(det.fit, train.series, train.labels)
+    out = io.StringIO()
+    pstats.Stats(prof, stream=out).sort_stats("cumulative").print_stats(top)
+    return out.getvalue()
+
+
+def _tag(data: DataRef) -> str:
+    return "" if data.source == "simulated" else f" [{data.source} data]"
+
+
+def run_fit(
+    quick: bool,
+    data: DataRef,
+    *,
+    timeout: float | None = DEFAULT_TIMEOUT_S,
+    mem_limit_mb: float | None = DEFAULT_MEM_LIMIT_MB,
+    **_: Any,
+) -> dict[str, Any]:
+    """The ``fit`` benchmark: wall time, candidates, peak RSS of one 90 % fit."""
+    params = dict(PAPER_PARAMS)
+    mce = 3 if data.source == "simulated" else 1
+    idle = run_isolated("benchmarks._common:idle_baseline", timeout=120, label="fit: idle")
+    log(f"fit: one {'quick ' if quick else ''}90 % fit in a fresh process "
+        f"(limit {timeout:.0f} s)" if timeout else "fit: one 90 % fit in a fresh process")
+    res = run_isolated(
+        "benchmarks.bench_fit:fit_case",
+        (data.to_dict(), params),
+        {"min_class_episodes": mce, "repeat_budget_s": 2.0 if quick else 10.0},
+        timeout=timeout,
+        mem_limit_mb=mem_limit_mb,
+        label="fit",
+    )
+    idle_mb = idle.value["peak_rss_mb"] if idle.ok else float("nan")
+    tag = _tag(data)
+    figures: dict[str, Any] = {
+        "data": data.to_dict(),
+        "params": params,
+        "status": res.status,
+        "idle_rss_mb": idle_mb,
+        "child_wall_s": res.wall_s,
+    }
+    if not res.ok:
+        figures["error"] = res.error or res.describe()
+        return {"figures": figures, "rows": [
+            row("fit", f"one 90 % fit, both prunings{tag}", res.describe(),
+                f"<= {TARGET_FIT_S:g} s", status=res.status, paper=PAPER_FIT)
+        ]}
+    v = res.value
+    figures.update(v)
+    peak = v["rss_peak_mb"]
+    figures["rss_fit_minus_idle_mb"] = peak - idle_mb
+    check = None if quick else True
+    rows = [
+        row("fit", f"one 90 % fit ({v['n_train']} episodes), both prunings{tag}",
+            f"{fmt_s(v['fit_s'])} (best of {len(v['fit_times_s'])})",
+            f"<= {TARGET_FIT_S:g} s", ok=check and v["fit_s"] <= TARGET_FIT_S, paper=PAPER_FIT),
+        row("fit", "candidates reaching Alg. 2",
+            f"{v['n_candidates']:,} of {v['n_windows']:,} windows "
+            f"({100 * v['n_candidates'] / max(v['n_windows'], 1):.3g} %)", paper="1,982 (.0342 %)"),
+        row("fit", "JIT warm-up (small fit, same parameters)", fmt_s(v["warmup_s"])),
+        row("fit", "peak RSS of the fitting process", f"{peak:.0f} MB",
+            f"<= {TARGET_RSS_MB:g} MB", ok=check and peak <= TARGET_RSS_MB,
+            paper="released code: 860 MB"),
+        row("fit", "  of which idle interpreter + package", f"{idle_mb:.0f} MB"),
+        row("fit", "  fit alone (peak - idle)", f"{peak - idle_mb:.0f} MB"),
+    ]
+    return {"figures": figures, "rows": rows}
+
+
+def run_cv(
+    quick: bool,
+    data: DataRef,
+    *,
+    timeout: float | None = DEFAULT_TIMEOUT_S,
+    mem_limit_mb: float | None = DEFAULT_MEM_LIMIT_MB,
+    **_: Any,
+) -> dict[str, Any]:
+    """The ``cv`` benchmark: a full k-fold cross-validation (10; 3 with ``quick``)."""
+    params = dict(PAPER_PARAMS)
+    folds = 3 if quick else 10
+    log(f"cv: {folds}-fold cross-validation in a fresh process"
+        + (f" (limit {timeout:.0f} s)" if timeout else ""))
+    res = run_isolated(
+        "benchmarks.bench_fit:cv_case",
+        (data.to_dict(), params),
+        {"folds": folds},
+        timeout=timeout,
+        mem_limit_mb=mem_limit_mb,
+        label="cv",
+    )
+    tag = _tag(data)
+    figures: dict[str, Any] = {"data": data.to_dict(), "params": params, "status": res.status,
+                               "folds": folds, "peak_rss_mb": res.peak_rss_mb}
+    what = f"{folds}-fold cross-validation{tag}"
+    if not res.ok:
+        figures["error"] = res.error or res.describe()
+        return {"figures": figures, "rows": [
+            row("cv", what, res.describe(), f"<= {TARGET_CV_S:g} s", status=res.status,
+                paper=PAPER_CV)
+        ]}
+    v = res.value
+    figures.update(v)
+    avg = v["average"]
+    fits = v["fit_seconds"]
+    rows = [
+        row("cv", f"{what}: wall time", fmt_s(v["wall_s"]), f"<= {TARGET_CV_S:g} s",
+            ok=None if quick else v["wall_s"] <= TARGET_CV_S, paper=PAPER_CV),
+        row("cv", "  of which fit", f"{fmt_s(v['fit_total_s'])} "
+            f"({fmt_s(min(fits))} - {fmt_s(max(fits))} per fold)"),
+        row("cv", "candidates per fold (mean)", f"{v['candidates']:,.0f}"),
+        row("cv", "avg precision / recall",
+            f"{fmt_num(avg['precision'])} / {fmt_num(avg['recall'])}",
+            paper="real data: 0.975 / 0.993"),
+        row("cv", "peak RSS of the process", f"{res.peak_rss_mb:.0f} MB"),
+    ]
+    return {"figures": figures, "rows": rows}
+
+
+def run(quick: bool = False, data: DataRef | None = None, **kw: Any) -> dict[str, Any]:
+    """Both benchmarks of this module (``fit`` then ``cv``)."""
+    from benchmarks._common import dataset_file
+
+    data = data or dataset_file(quick)
+    fit = run_fit(quick, data, **kw)
+    cv = run_cv(quick, data, **kw)
+    return {"figures": {"fit": fit["figures"], "cv": cv["figures"]},
+            "rows": fit["rows"] + cv["rows"]}
