@@ -52,6 +52,19 @@ PAPER_PARAMS: dict[str, Any] = {
     "sigma_min": None,
 }
 
+#: ``--quick``: tiny parameters for tiny data (checks the harness, not the learner).
+QUICK_PARAMS: dict[str, Any] = {**PAPER_PARAMS, "sl_max": 24, "n_lengths": 2, "w_ext": 6}
+
+#: ``--quick`` data: episodes and their length range.
+QUICK_EPISODES = 40
+QUICK_LENGTHS = (60, 90)
+
+
+def learning_params(quick: bool) -> dict[str, Any]:
+    """The detector parameters of a benchmark (paper's, or tiny with ``quick``)."""
+    return dict(QUICK_PARAMS if quick else PAPER_PARAMS)
+
+
 #: Size and seed of the default simulated data set (the paper's 460 episodes).
 DEFAULT_EPISODES = 460
 DEFAULT_SEED = 0
@@ -182,9 +195,21 @@ def numba_threads(n: int) -> Iterator[int]:
 
 # -------------------------------------------------------------- isolated runs
 def maxrss_mb() -> float:
-    """Peak resident set size of this process so far, in MB (1e6 bytes)."""
+    """Peak resident set size of this process so far, in MB (1e6 bytes).
+
+    On Linux this is ``VmHWM`` of ``/proc/self/status``: the high-water mark
+    of this process's own address space.  ``getrusage().ru_maxrss`` would be
+    wrong in a spawned child: Linux carries the parent's peak over the
+    fork + exec that starts it, so a child of a 170 MB parent reports at
+    least 170 MB whatever it does.  Elsewhere ``ru_maxrss`` is the fallback.
+    """
     import resource
 
+    with contextlib.suppress(OSError, ValueError, IndexError):
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024 / 1e6
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     # Linux reports KiB, macOS bytes
     return peak / 1e6 if sys.platform == "darwin" else peak * 1024 / 1e6
@@ -391,8 +416,10 @@ def _simulator_hash() -> str | None:
     return h.hexdigest()[:12]
 
 
-def synthetic_dataset(n_episodes: int = 60, seed: int = 0) -> Any:
-    """A small event data set (3 classes, 3 dims, ~90-140 samples per episode).
+def synthetic_dataset(
+    n_episodes: int = 60, seed: int = 0, lengths: tuple[int, int] = (90, 140)
+) -> Any:
+    """A small event data set (3 classes, 3 dims, ``lengths`` samples per episode).
 
     The fallback when the simulator is missing, and the ``--quick`` data:
     smooth bumps, dips and steps in noise, like ``tests/toydata.py``.
@@ -411,7 +438,7 @@ def synthetic_dataset(n_episodes: int = 60, seed: int = 0) -> Any:
     episodes = []
     n_empty = max(3, n_episodes // 8)
     for i in range(n_episodes):
-        m = int(rng.integers(90, 140))
+        m = int(rng.integers(*lengths))
         x = rng.normal(0, 0.08, size=(m, 3)) + rng.normal(0, 1, size=3)
         ev: dict[str, list[int]] = {}
         if i >= n_empty:
@@ -480,15 +507,15 @@ def dataset_file(
     under :func:`cache_dir` by a hash of the simulator's sources (simulating
     460 episodes takes tens of seconds); if the simulator is not importable a
     synthetic set of the same size stands in and the rows say "synthetic".
-    ``quick`` always uses a 60-episode synthetic set.
+    ``quick`` always uses a small synthetic set (:data:`QUICK_EPISODES`).
     """
     digest = None if quick else _simulator_hash()
     if digest is None:
-        n = 60 if quick else n_episodes
-        key = f"synthetic-{n}-seed{seed}"
+        n, lengths = (QUICK_EPISODES, QUICK_LENGTHS) if quick else (n_episodes, (90, 140))
+        key = f"synthetic-{n}-{lengths[0]}-{lengths[1]}-seed{seed}"
         path = cache_dir() / f"{key}.csv"
         if not (use_cache and path.exists()):
-            _atomic_save(synthetic_dataset(n, seed), path)
+            _atomic_save(synthetic_dataset(n, seed, lengths), path)
         return DataRef(str(path), "synthetic", n, seed, key)
     key = f"wiping-{n_episodes}-seed{seed}-{digest}"
     path = cache_dir() / f"{key}.csv"
@@ -534,21 +561,13 @@ _ENV_KEYS = (
 
 
 def _threading_layer() -> str:
-    """numba's threading layer (``omp``, ``tbb``, ``workqueue``), once a parallel kernel ran."""
+    """numba's threading layer (``omp``, ``tbb``, ``workqueue``) once a parallel kernel ran."""
     import numba
 
-    @numba.njit(parallel=True, cache=False)
-    def _touch(n: int) -> float:
-        s = 0.0
-        for i in numba.prange(n):
-            s += i
-        return s
-
     try:
-        _touch(4)
         return str(numba.threading_layer())
-    except Exception:  # no parallel backend at all
-        return "none"
+    except ValueError:  # no parallel kernel has run in this process yet
+        return f"not started (configured: {numba.config.THREADING_LAYER})"
 
 
 def machine_info() -> dict[str, Any]:

@@ -30,6 +30,7 @@ from benchmarks._common import (
     DataRef,
     fmt_num,
     fmt_s,
+    learning_params,
     log,
     maxrss_mb,
     row,
@@ -156,7 +157,7 @@ def run_fit(
     **_: Any,
 ) -> dict[str, Any]:
     """The ``fit`` benchmark: wall time, candidates, peak RSS of one 90 % fit."""
-    params = dict(PAPER_PARAMS)
+    params = learning_params(quick)
     mce = 3 if data.source == "simulated" else 1
     idle = run_isolated("benchmarks._common:idle_baseline", timeout=120, label="fit: idle")
     log(f"fit: one {'quick ' if quick else ''}90 % fit in a fresh process "
@@ -164,7 +165,8 @@ def run_fit(
     res = run_isolated(
         "benchmarks.bench_fit:fit_case",
         (data.to_dict(), params),
-        {"min_class_episodes": mce, "repeat_budget_s": 2.0 if quick else 10.0},
+        {"min_class_episodes": mce, "repeat_budget_s": 1.0 if quick else 10.0,
+         "max_repeat": 2 if quick else 3},
         timeout=timeout,
         mem_limit_mb=mem_limit_mb,
         label="fit",
@@ -215,7 +217,7 @@ def run_cv(
     **_: Any,
 ) -> dict[str, Any]:
     """The ``cv`` benchmark: a full k-fold cross-validation (10; 3 with ``quick``)."""
-    params = dict(PAPER_PARAMS)
+    params = learning_params(quick)
     folds = 3 if quick else 10
     log(f"cv: {folds}-fold cross-validation in a fresh process"
         + (f" (limit {timeout:.0f} s)" if timeout else ""))

@@ -85,16 +85,19 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     work = Path(tempfile.mkdtemp(prefix="mts-bench-startup-"))
     try:
         csv = work / "db.csv"
-        save_db_csv(synthetic_dataset(24, seed=1), csv)
+        save_db_csv(synthetic_dataset(16, seed=1), csv)
         env = dict(os.environ)
         cache = "default location"
+        # the kernels are the same whatever the parameters; quick keeps the work tiny
+        params = ["--sl-max", "24", "--n-lengths", "2", "--w-ext", "6"] if quick else []
         if not quick:
             env["NUMBA_CACHE_DIR"] = str(work / "numba-cache")
             cache = "fresh NUMBA_CACHE_DIR"
         runs = []
         for i in (1, 2):
             log(f"startup: mtshapelets fit, run {i} ({cache})")
-            runs.append(time_cli_run(["fit", str(csv), "-o", str(work / f"model{i}.json")], env))
+            runs.append(time_cli_run(
+                ["fit", str(csv), "-o", str(work / f"model{i}.json"), *params], env))
         cache_files = (
             sum(1 for _ in (work / "numba-cache").rglob("*.nbc"))
             if (work / "numba-cache").exists() else None

@@ -26,10 +26,10 @@ from typing import Any
 from benchmarks._common import (
     DEFAULT_MEM_LIMIT_MB,
     DEFAULT_TIMEOUT_S,
-    PAPER_PARAMS,
     DataRef,
     fmt_num,
     fmt_s,
+    learning_params,
     log,
     row,
     run_isolated,
@@ -79,12 +79,13 @@ def row_case(
     train_fraction: float,
     seed: int = 0,
     min_class_episodes: int = 3,
+    quick: bool = False,
 ) -> dict[str, Any]:
     """Child target: warm up, then one train-fraction evaluation with ``pruning``."""
     from mtshapelets.evaluation import cross_validate, train_test_split
 
     ds = DataRef(**data).load()
-    params = {**PAPER_PARAMS, "pruning": pruning}
+    params = {**learning_params(quick), "pruning": pruning}
     train, _ = train_test_split(ds, train_fraction, seed, min_class_episodes=min_class_episodes)
     # warm up on a few training episodes; a small no-pruning fit is still small
     warm = warm_up_fit(train, params, n=12)
@@ -163,7 +164,7 @@ def run(
         res = run_isolated(
             "benchmarks.bench_table2:row_case",
             (data.to_dict(), p, f),
-            {"min_class_episodes": mce},
+            {"min_class_episodes": mce, "quick": quick},
             timeout=timeout,
             mem_limit_mb=mem_limit_mb,
             label=label,
@@ -173,7 +174,8 @@ def run(
 
     tag = "" if data.source == "simulated" else f" [{data.source} data]"
     rows = []
-    figures: dict[str, Any] = {"data": data.to_dict(), "params": dict(PAPER_PARAMS), "rows": []}
+    figures: dict[str, Any] = {"data": data.to_dict(), "params": learning_params(quick),
+                               "rows": []}
     for f in FRACTIONS:
         for p in PAPER_ORDER:
             key = (f, p)

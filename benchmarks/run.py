@@ -186,7 +186,9 @@ def main(argv: list[str] | None = None) -> int:
         log("profiling one 90 % fit")
         print(profile_fit(data))
 
-    machine["load_average_end"] = _common.machine_info()["load_average"]
+    end = _common.machine_info()
+    machine["load_average_end"] = end["load_average"]
+    machine["threading_layer"] = end["threading_layer"]  # known once a kernel ran
     doc = {
         "machine": machine,
         "args": {"full": args.full, "quick": args.quick, "only": names,

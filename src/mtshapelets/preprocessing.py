@@ -30,7 +30,7 @@ from fractions import Fraction
 from functools import lru_cache
 
 import numpy as np
-from scipy import signal
+from scipy import signal, special
 
 from mtshapelets.errors import DataError
 
@@ -392,14 +392,14 @@ def _resample_sinc(
     xp = _edge_pad(x, pad, fit=max(2, round(step / 4)))
     out = np.empty((n_out, x.shape[1]))
     offs = np.arange(-half, half + 1)
-    i0_beta = np.i0(beta)
+    i0_beta = special.i0(beta)
     chunk = max(1, 2_000_000 // offs.size)
     for a in range(0, n_out, chunk):
         k = np.arange(a, min(n_out, a + chunk))
         t = k * step + pad
         idx = np.floor(t).astype(np.int64)[:, None] + offs[None, :]
         tau = t[:, None] - idx
-        win = np.i0(beta * np.sqrt(np.clip(1.0 - (tau / span) ** 2, 0.0, None))) / i0_beta
+        win = special.i0(beta * np.sqrt(np.clip(1.0 - (tau / span) ** 2, 0.0, None))) / i0_beta
         w = 2.0 * cutoff * np.sinc(2.0 * cutoff * tau) * win
         w /= w.sum(axis=1, keepdims=True)
         out[k] = np.einsum("kt,ktd->kd", w, xp[idx])

@@ -181,7 +181,7 @@ class StreamingDetector:
         n_shp = len(shps)
         cap = max((s.length for s in shps), default=1)
         pairs: dict[tuple[int, int], int] = {}
-        cells: list[tuple[int, int]] = []
+        cell_keys: list[tuple[int, int]] = []  # (length, dim) of every shapelet column
         q_parts: list[np.ndarray] = []
         shp_rows: list[list[int]] = []
         q_off = 0
@@ -192,18 +192,22 @@ class StreamingDetector:
             row[_kst.S_LEN] = length
             row[_kst.S_K] = len(s.dims)
             row[_kst.S_ORDER] = order
-            row[_kst.S_CELL] = len(cells)
+            row[_kst.S_CELL] = len(cell_keys)
             row[_kst.S_Q] = q_off
             row[_kst.S_HIST] = h_off
             row[_kst.S_HLEN] = 2 * order + 1
             shp_rows.append(row)
             for x, dim in enumerate(s.dims):
-                p = pairs.setdefault((length, dim), len(pairs))
-                cells.append((p, dim))
+                cell_keys.append((length, dim))
                 # the offline path z-normalises the (already normalised) values again
                 q_parts.append(_ks.znorm_1d(np.ascontiguousarray(s.values[:, x]), sigma_min))
             q_off += length * len(s.dims)
             h_off += 2 * order + 1
+        # the window statistics of each distinct (length, dim) are computed once
+        # per sample and shared by every shapelet column that needs them
+        for key in sorted(set(cell_keys)):
+            pairs[key] = len(pairs)
+        cells = [(pairs[key], key[1]) for key in cell_keys]
         n_pair = len(pairs)
 
         f_sizes = {

@@ -140,7 +140,7 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
 
 
 def grid_points(grid: Mapping[str, Sequence[Any]], design: str = "grid") -> list[dict[str, Any]]:
-    """The varied parameters of every point of a sweep.
+    """List the varied parameters of every point of a sweep.
 
     ``"grid"``: the Cartesian product, the first parameter varying slowest.
     ``"one-at-a-time"`` (Fig. 6): each parameter's values in turn, the other
@@ -224,7 +224,7 @@ class SweepResult:
     points: tuple[SweepPoint, ...]
 
     def to_json_dict(self) -> dict[str, Any]:
-        """The sweep as JSON-ready dict (``points``: one §5.1 document each, plus ``varied``)."""
+        """Return the sweep as JSON-ready dict (``points``: §5.1 documents plus ``varied``)."""
         return {
             "grid": {k: [_json_value(v) for v in vs] for k, vs in self.grid.items()},
             "design": self.design,

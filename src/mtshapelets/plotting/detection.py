@@ -182,7 +182,7 @@ def plot_detection(
     for k, (i, vals) in enumerate(zip(offsets, placed, strict=True)):
         xs = (i + np.arange(length)) * scale
         ax_t.axvspan(xs[0], xs[-1], color=CLASS_COLOR, alpha=0.08, lw=0)
-        for j, d in enumerate(dims):
+        for j in range(len(dims)):
             ax_t.plot(xs, vals[:, j], color="black", lw=2.2, alpha=0.75,
                       label="shapelet at match" if k == 0 and j == 0 else None)
     for k, i in enumerate(indices):
@@ -194,7 +194,8 @@ def plot_detection(
             ax.axvline(i * scale, color="black", lw=1.0, ls="--",
                        label="labelled" if k == 0 and ax is ax_t else None)
     ax_t.set_ylabel("force [N]")
-    ax_t.legend(fontsize=7, loc="upper right", ncols=3)
+    handles, names_ = ax_t.get_legend_handles_labels()
+    fig.legend(handles, names_, fontsize=7, loc="outside upper center", ncols=len(handles))
     ax_t.tick_params(labelbottom=False)
 
     xs = np.arange(length) * scale
@@ -207,14 +208,18 @@ def plot_detection(
     ax_s.tick_params(labelsize=7)
 
     xc = (np.arange(profile.shape[0]) + half) * scale
-    ax_d.plot(xc, clipped, color="black", lw=1.2, label=r"min(δ, $d_{t,S}$)")
+    ax_d.plot(xc, profile, color="0.6", lw=0.8, label=r"$d_{t,S}$")
+    ax_d.plot(xc, clipped, color="black", lw=1.3, label=r"min(δ, $d_{t,S}$)")
     ax_d.axhline(shp.delta, color="#e66101", lw=1.2, ls="--", label=f"δ = {shp.delta:.4g}")
     if offsets:
         ax_d.plot(np.array(indices) * scale, clipped[offsets], "o", color=CLASS_COLOR, ms=6,
                   label="relative minima")
+    low = float(np.min(profile))
+    pad = 0.25 * (shp.delta - low) + 0.05 * shp.delta
+    ax_d.set_ylim(max(0.0, low - pad), 2.0 * shp.delta + 1e-9)
     ax_d.set_xlabel(unit)
     ax_d.set_ylabel("distance")
-    ax_d.legend(fontsize=7, loc="lower right", ncols=3)
+    ax_d.legend(fontsize=7, loc="upper right", ncols=4)
     for ax in (ax_t, ax_s, ax_d):
         ax.grid(alpha=0.25, lw=0.5)
     if title is None:
@@ -222,7 +227,7 @@ def plot_detection(
             f"Detection of {label}: {len(indices)} detected"
             + (f", {len(truth)} labelled" if events is not None else "")
         )
-    fig.suptitle(title, fontsize=10)
+    ax_t.set_title(title, fontsize=10)
     data = {
         "label": label,
         "delta": float(shp.delta),

@@ -28,7 +28,7 @@ PAPER_ORDER: tuple[str, ...] = (
 
 
 def class_order(classes: Sequence[str]) -> list[str]:
-    """The paper's order for its classes, then the others sorted.
+    """Order classes as in the paper's Table I, then the others sorted.
 
     Examples
     --------

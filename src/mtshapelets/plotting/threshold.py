@@ -28,7 +28,7 @@ def threshold_curves(
     n_points: int = 600,
     cover: Sequence[float] = (),
 ) -> dict[str, Any]:
-    """The curves of Alg. 3: both KDEs, the priors and ``P_c`` on a grid.
+    """Evaluate the curves of Alg. 3 on a grid: both KDEs, the priors and ``P_c``.
 
     Same estimator as the learner: Gaussian kernels with Scott's bandwidth
     (``std(ddof=1) * n**-0.2``, as ``scipy.stats.gaussian_kde``) over the
@@ -194,7 +194,7 @@ def plot_threshold(
     ):
         if vals.size:
             ax_d.hist(vals, bins=bins, density=True, color=colour, alpha=0.25, lw=0)
-            ax_d.plot(vals, np.full(vals.shape, -0.02), "|", color=colour, ms=8,
+            ax_d.plot(vals, np.full(vals.shape, 0.03), "|", color=colour, ms=8, alpha=0.7,
                       transform=ax_d.get_xaxis_transform())
         if f is not None:
             ax_d.plot(grid, f, color=colour, lw=1.8,
@@ -213,7 +213,7 @@ def plot_threshold(
         ax.axvline(delta, color="#e66101", lw=1.6, ls="--")
         ax.grid(alpha=0.25, lw=0.5)
     ax_p.annotate(
-        f"δ = {delta:.4g}", (delta, 0.92), xycoords=("data", "axes fraction"),
+        f"δ = {delta:.4g}", (delta, 0.62), xycoords=("data", "axes fraction"),
         xytext=(4, 0), textcoords="offset points", color="#e66101", fontsize=9,
     )
     kind = shp.provenance.get("threshold", "")

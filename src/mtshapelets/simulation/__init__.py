@@ -118,7 +118,7 @@ def _pieces(rec: Recording, index: int, rate: float) -> list[Episode]:
     cuts = [(0, rec.series.shape[0])]
     if rec.cut is not None:
         cuts = [(0, rec.cut), (rec.cut, rec.series.shape[0])]
-        if rec.kind == "plain_truncated":
+        if rec.kind.endswith("_truncated"):
             cuts = cuts[:1]
     eps = []
     for k, (a, b) in enumerate(cuts):

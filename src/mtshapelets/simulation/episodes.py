@@ -69,6 +69,20 @@ class Recording:
     truth: RecordingTruth | None = field(default=None, repr=False)
 
 
+def base_kind(kind: str) -> str:
+    """Return the physical scenario of a recording kind (without a cut suffix).
+
+    Examples
+    --------
+    >>> base_kind("screw_2_split"), base_kind("plain_truncated"), base_kind("movable_box")
+    ('screw_2', 'plain', 'movable_box')
+    """
+    for suffix in ("_split", "_truncated"):
+        if kind.endswith(suffix):
+            return kind[: -len(suffix)]
+    return kind
+
+
 def _u(rng: np.random.Generator, r: tuple[float, float]) -> float:
     return float(rng.uniform(r[0], r[1])) if r[1] > r[0] else float(r[0])
 
@@ -127,8 +141,15 @@ def _smooth(x: np.ndarray, width: int) -> np.ndarray:
     return np.convolve(np.pad(x, (width // 2, width - 1 - width // 2), mode="edge"), k, "valid")
 
 
+def _screw_spacing(kind: str) -> float:
+    """Minimum distance of screws (m); more where the recording is cut between them."""
+    return SCREW_SPACING + (0.05 if kind == "screw_2_split" else 0.0)
+
+
 def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str, float]:
     """Every scalar parameter of one recording (SI units)."""
+    spacing = _screw_spacing(kind)
+    kind = base_kind(kind)
     p: dict[str, float] = {}
     p["sponge_angle"] = theta = _u(rng, sc.sponge_angle)
     ls, ws = _u(rng, sc.sponge_length), _u(rng, sc.sponge_width)
@@ -159,8 +180,8 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
 
     need = {
         "screw_1": EVENT_START_MARGIN + EVENT_END_MARGIN + 0.02,
-        "screw_2": EVENT_START_MARGIN + EVENT_END_MARGIN + SCREW_SPACING + 0.02,
-        "screw_3": EVENT_START_MARGIN + EVENT_END_MARGIN + 2 * SCREW_SPACING + 0.02,
+        "screw_2": EVENT_START_MARGIN + EVENT_END_MARGIN + spacing + 0.02,
+        "screw_3": EVENT_START_MARGIN + EVENT_END_MARGIN + 2 * spacing + 0.02,
         "movable_box": 0.06 + 0.07,
     }.get(kind, 0.0)
     if kind.startswith("slide"):
@@ -240,6 +261,8 @@ def _environment(
     kind: str, p: dict[str, float], sc: Scenario, rng: np.random.Generator
 ) -> tuple[dict[str, float], dict[str, np.ndarray]]:
     """Kind-specific objects: movable box, screws, fixed box beside the path."""
+    spacing = _screw_spacing(kind)
+    kind = base_kind(kind)
     length = p["wipe_length"]
     hl = p["half_len"]
     env = {
@@ -259,9 +282,9 @@ def _environment(
             box_h=float(rng.uniform(0.03, 0.06)),
         )  # fmt: skip
     elif kind.startswith("screw"):
-        k = int(kind[-1])
-        slack = length - EVENT_START_MARGIN - EVENT_END_MARGIN - (k - 1) * SCREW_SPACING
-        at = EVENT_START_MARGIN + np.sort(rng.uniform(0, slack, k)) + SCREW_SPACING * np.arange(k)
+        k = int(kind.split("_")[1])
+        slack = length - EVENT_START_MARGIN - EVENT_END_MARGIN - (k - 1) * spacing
+        at = EVENT_START_MARGIN + np.sort(rng.uniform(0, slack, k)) + spacing * np.arange(k)
         h = rng.uniform(sc.screw_height[0], sc.screw_height[1], k)
         ride = h * rng.uniform(1.2, 2.5, k)
         catch = h * rng.uniform(400.0, 800.0, k) * (1 + 0.2 * p["n0"])
@@ -290,6 +313,7 @@ def _label_steps(
     kind: str, diag: np.ndarray, release: np.ndarray, ph: Phases, rate: float, p: dict
 ) -> dict[str, list[int]]:
     """Event times in physics steps, where a labeller would mark them."""
+    kind = base_kind(kind)
     if kind == "free":
         return {}
     normal = diag[:, 0]
@@ -309,7 +333,9 @@ def _label_steps(
     elif kind.startswith("slide"):
         side = "left" if kind.startswith("slide_left") else "right"
         fw = diag[:, 2]
-        plateau = float(np.median(fw[fw > 0.5 * fw.max()]))
+        touch = np.flatnonzero(fw > 0.05 * fw.max())
+        span = touch[-1] - touch[0]
+        plateau = float(np.median(fw[touch[0] + span // 4 : touch[-1] - span // 4 + 1]))
         on = np.flatnonzero(fw >= 0.25 * plateau)
         ev[f"slide_{side}_start"] = [int(on[0])]
         ev[f"slide_{side}_end"] = [int(np.flatnonzero(fw >= 0.75 * plateau)[-1])]
@@ -318,11 +344,49 @@ def _label_steps(
         a = onset + int(0.5 * rate)
         n_a, n_b = sm[a], sm[stop]
         frac = (sm[a:stop] - n_a) / (n_b - n_a)
-        ev[kind] = [a + _first(frac >= 0.9)]
+        # at the largest force once the change is under way: late in an
+        # increase, early in a decrease
+        ev[kind] = [a + _first(frac >= (0.9 if kind == "force_inc" else 0.1))]
     for lab, idx in ev.items():
         if any(i < 0 for i in idx):
             raise RuntimeError(f"simulator: event {lab} of a {kind} recording did not happen")
     return ev
+
+
+def _cut(
+    kind: str,
+    events: dict[str, list[int]],
+    ph: Phases,
+    rate: float,
+    n: int,
+    rng: np.random.Generator,
+) -> int | None:
+    """Sample index where a split or truncated recording is cut (None: not cut).
+
+    A slide is cut between its start and end, two screws between them, any
+    other recording somewhere in the wipe; never closer than ``CUT_MARGIN``
+    to an event or to the motion onset and stop.
+    """
+    if not (kind.endswith("_split") or kind.endswith("_truncated")):
+        return None
+    m = round(CUT_MARGIN * rate)
+    base = base_kind(kind)
+    lo, hi = round(ph.starts["wipe"] * rate) + m, round(ph.starts["stop"] * rate) - m
+    if base.startswith("slide"):
+        side = "left" if base.startswith("slide_left") else "right"
+        lo = events[f"slide_{side}_start"][0] + m
+        hi = events[f"slide_{side}_end"][0] - m
+    elif base == "screw_2":
+        lo, hi = events["fixed_screw"][0] + m, events["fixed_screw"][1] - m
+    allowed = np.zeros(n, dtype=bool)
+    allowed[max(lo, 1) : max(min(hi + 1, n - 1), 1)] = True
+    for idx in events.values():
+        for i in idx:
+            allowed[max(0, i - m) : i + m + 1] = False
+    choices = np.flatnonzero(allowed)
+    if choices.size == 0:
+        raise RuntimeError(f"simulator: no room to cut a {kind} recording")
+    return int(rng.choice(choices))
 
 
 def simulate_recording(
@@ -400,18 +464,7 @@ def simulate_recording(
             out.append(int(np.clip(round(t * sc.rate), 0, n_out - 1)))
         events[lab] = sorted(out)
 
-    cut = None
-    if kind.endswith("_split") or kind == "plain_truncated":
-        if kind.startswith("slide"):
-            side = "left" if kind.startswith("slide_left") else "right"
-            a = events[f"slide_{side}_start"][0]
-            b = events[f"slide_{side}_end"][0]
-        else:
-            a = round(ph.starts["wipe"] * sc.rate)
-            b = round(ph.starts["stop"] * sc.rate)
-        m = round(CUT_MARGIN * sc.rate)
-        lo, hi = a + m, b - m
-        cut = int(rng.integers(lo, hi + 1)) if hi >= lo else (a + b) // 2
+    cut = _cut(kind, events, ph, sc.rate, n_out, rng)
 
     truth = None
     if keep_truth:

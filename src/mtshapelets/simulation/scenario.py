@@ -31,35 +31,42 @@ RECORDING_KINDS: Mapping[str, tuple[int, str]] = MappingProxyType(
         "movable_box": (1, "wipe into a movable box and push it: + movable_box"),
         "screw_1": (1, "wipe over one tightened screw: + fixed_screw"),
         "screw_2": (1, "wipe over two screws: + 2 x fixed_screw"),
+        "screw_2_split": (2, "screw_2 cut between the screws: one screw in each piece"),
         "screw_3": (1, "wipe over three screws: + 3 x fixed_screw"),
         "slide_left": (1, "wipe along a fixed box on the left: + slide_left_start/_end"),
         "slide_left_split": (2, "slide_left cut mid-slide: {.., start} and {end, ..}"),
         "slide_right": (1, "wipe along a fixed box on the right: + slide_right_start/_end"),
         "slide_right_split": (2, "slide_right cut mid-slide: {.., start} and {end, ..}"),
         "force_inc": (1, "wipe up a table not parallel to the motion: + force_inc"),
+        "force_inc_split": (2, "force_inc cut mid-wipe; the label is in the second piece"),
         "force_dec": (1, "wipe down a table not parallel to the motion: + force_dec"),
+        "force_dec_split": (2, "force_dec cut mid-wipe; the label is in the first piece"),
     }
 )
 
 #: Number of recordings of each kind in the default 460-episode data set.
 #: Event counts: wipe_start 370, wipe_end 360, force_inc 30, force_dec 30,
-#: each slide_* 30, movable_box 70, fixed_screw 160; 20 free-space episodes.
+#: each slide_* 30, movable_box 70, fixed_screw 160; 20 free-space episodes;
+#: 70 recordings are cut in two pieces and 10 truncated (paper §V).
 DEFAULT_MIX: Mapping[str, int] = MappingProxyType(
     {
         "free": 20,
-        "plain": 60,
-        "plain_split": 30,
+        "plain": 80,
+        "plain_split": 10,
         "plain_truncated": 10,
         "movable_box": 70,
         "screw_1": 20,
-        "screw_2": 40,
+        "screw_2": 30,
+        "screw_2_split": 10,
         "screw_3": 20,
-        "slide_left": 10,
-        "slide_left_split": 20,
-        "slide_right": 10,
-        "slide_right_split": 20,
-        "force_inc": 30,
-        "force_dec": 30,
+        "slide_left": 15,
+        "slide_left_split": 15,
+        "slide_right": 15,
+        "slide_right_split": 15,
+        "force_inc": 20,
+        "force_inc_split": 10,
+        "force_dec": 20,
+        "force_dec_split": 10,
     }
 )
 

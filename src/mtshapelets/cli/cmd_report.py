@@ -1,0 +1,114 @@
+"""``mtshapelets report DATA --out DIR``: what was learned, as HTML and Markdown.
+
+Writes ``DIR/index.html`` (self-contained: images embedded, opens offline),
+``DIR/report.md`` (referencing ``DIR/figures/*.png``), ``DIR/results.json``
+and ``DIR/model.json``: the data-set summary, Table I from k-fold
+cross-validation, with ``--table2`` the pruning comparison of Table II, and
+the figures (Fig. 3-5, Fig. 6 with ``--sweep``).  Progress on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from mtshapelets.cli._common import load_dataset, stderr_progress
+from mtshapelets.cli._params import add_learning_arguments, learning_params, positive_int
+
+HELP = "write an HTML/Markdown report: data summary, Table I, Table II, figures"
+
+
+def folds_arg(text: str) -> int:
+    """Parse a number of folds >= 2 (an argparse ``type``)."""
+    value = positive_int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"needs at least 2 folds, got {text!r}")
+    return value
+
+
+def seed_arg(text: str) -> int:
+    """Parse a non-negative integer seed (an argparse ``type``)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the options of ``report``."""
+    parser.add_argument("data", metavar="DATA", help="data set (db.csv) with event times")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    parser.add_argument("--folds", type=folds_arg, default=10, metavar="K",
+                        help="folds of the cross-validation of Table I (default 10)")
+    parser.add_argument("--seed", type=seed_arg, default=0, metavar="S",
+                        help="seed of the splits (default 0)")
+    parser.add_argument("--table2", action="store_true",
+                        help="add Table II: the four pruning combinations at 10%% and 90%% "
+                        "training (slow: the rows without clustering take minutes to hours)")
+    parser.add_argument("--full", action="store_true",
+                        help="with --table2: also the no-pruning row at 90%% training "
+                        "(every window is a candidate; hours)")
+    parser.add_argument("--model", metavar="MODEL.json",
+                        help="show this fitted model in the figures instead of fitting one "
+                        "on all episodes")
+    parser.add_argument("--sweep", metavar="SWEEP.json",
+                        help="add Fig. 6 from a 'mtshapelets sweep' result")
+    parser.add_argument("--title", default="mtshapelets report", help="title of the report")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    add_learning_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Build the report; print where it is."""
+    from mtshapelets.report import build_report
+
+    if args.full and not args.table2:
+        raise ValueError("--full needs --table2")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(f"--out is not a directory: {out}")
+    model = None
+    if args.model is not None:
+        from mtshapelets.detector import ShapeletEventDetector
+
+        model = ShapeletEventDetector.load(args.model)
+    sweep = None
+    if args.sweep is not None:
+        with open(args.sweep, encoding="utf-8") as fh:
+            try:
+                sweep = json.load(fh)
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"{args.sweep}: not valid JSON ({exc})") from None
+        if not isinstance(sweep, dict) or "grid" not in sweep or "points" not in sweep:
+            raise ValueError(f"{args.sweep}: not a sweep result (written by 'mtshapelets sweep')")
+    progress = stderr_progress(args.quiet)
+    dataset = load_dataset(args.data)
+    if model is not None and model.n_dims_ != dataset.n_dims:
+        raise ValueError(
+            f"{args.data} has {dataset.n_dims} dimensions, the model was fitted on "
+            f"{model.n_dims_}"
+        )
+    if progress:
+        progress(f"loaded {len(dataset)} episodes from {args.data}")
+    rep = build_report(
+        dataset,
+        out,
+        params=learning_params(args),
+        folds=args.folds,
+        seed=args.seed,
+        model=model,
+        table2=args.table2,
+        full=args.full,
+        sweep=sweep,
+        title=args.title,
+        intro=[f"Data: {args.data}."],
+        progress=progress,
+    )
+    sys.stdout.write(rep.cv.table() + "\n")
+    sys.stdout.write(f"report: {rep.html.resolve()}\n")
+    return 0

@@ -1,0 +1,80 @@
+"""``mtshapelets simulate OUT.csv``: write the built-in simulated data set."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+HELP = "simulate robot wiping episodes with labelled contact events and write them as db.csv"
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the options of ``simulate``."""
+    parser.add_argument("output", metavar="OUT.csv", help="where to write the data set (db.csv)")
+    parser.add_argument(
+        "--episodes",
+        type=_positive_int,
+        default=460,
+        metavar="N",
+        help="number of episodes (default 460: the composition of the paper's Table I)",
+    )
+    parser.add_argument(
+        "--seed", type=_seed, default=0, metavar="S", help="random seed (default 0)"
+    )
+    parser.add_argument(
+        "--gallery",
+        metavar="PNG",
+        help="also write a figure with one episode per event class (needs matplotlib)",
+    )
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate, write the file, print a one-line summary per class."""
+    from mtshapelets.cli._common import check_output_path
+    from mtshapelets.io.dbcsv import save_db_csv
+    from mtshapelets.simulation import simulate_wiping
+
+    check_output_path(args.output)
+    if args.gallery:
+        check_output_path(args.gallery)
+
+    def progress(done: int, total: int) -> None:
+        if not args.quiet and (done == total or done % 50 == 0):
+            sys.stderr.write(f"simulated {done}/{total} recordings\n")
+            sys.stderr.flush()
+
+    ds = simulate_wiping(n_episodes=args.episodes, seed=args.seed, progress=progress)
+    save_db_csv(ds, args.output)
+    if args.gallery:
+        from mtshapelets.plotting._episodes import plot_episode_gallery
+
+        plot_episode_gallery(ds, args.gallery)
+    empty = sum(1 for lab in ds.labels if not lab)
+    print(
+        f"wrote {len(ds)} episodes ({ds.duration_s / 60:.1f} min at {ds.rate:g} Hz, "
+        f"{empty} without events) to {args.output}"
+    )
+    for label, count in ds.event_counts().items():
+        print(f"  {label:20s} {count:4d}")
+    return 0
