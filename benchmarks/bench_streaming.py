@@ -6,7 +6,8 @@ Measures, in one run on this machine:
   of 10 classes (lengths 16/33/50, 1-3 of 3 dimensions), including the Python
   call, as the median and 99th percentile over 10^4 (quick) or 10^5 updates
   timed one by one with ``time.perf_counter_ns``; the same for a worst case
-  (10 shapelets of length 50 on all 3 dimensions);
+  (10 shapelets of length 50 on all 3 dimensions), timed in rounds
+  interleaved with the first so both see the same machine load;
 * sustained throughput (samples/s) sample by sample and in blocks of 1000;
 * the naive online approach: on every new sample, re-run offline detection
   (``detect_shapelet`` for every class, i.e. ``det.detect``) over a sliding
@@ -114,17 +115,39 @@ def _naive_per_sample(
     return out
 
 
-def _update_figures(name: str, shapelets: list[Shapelet], series: np.ndarray, n: int) -> dict:
-    stream = StreamingDetector(shapelets, sigma_min=SIGMA_MIN, n_dims=3)
-    stream.update(series[:200])  # compile / warm up
-    stream.reset()
-    ns, n_events = _timed_updates(stream, series[:n])
-    return {
-        f"{name}_update_us_median": float(np.median(ns)) / 1e3,
-        f"{name}_update_us_p99": float(np.percentile(ns, 99)) / 1e3,
-        f"{name}_update_us_mean": float(np.mean(ns)) / 1e3,
-        f"{name}_events": int(n_events),
-    }
+def _update_figures(
+    models: dict[str, list[Shapelet]], series: np.ndarray, n: int, rounds: int = 10
+) -> dict[str, Any]:
+    """Time ``n`` single-sample updates per model, in rounds interleaved between models.
+
+    Interleaving spreads the load of a shared machine evenly over the models;
+    every round starts on a warm stream (1000 updates not timed).  Reported:
+    median / p99 / mean over all timed updates, and the best round's median
+    (what the machine does when nothing else runs).
+    """
+    streams = {k: StreamingDetector(v, sigma_min=SIGMA_MIN, n_dims=3) for k, v in models.items()}
+    per = max(1, n // rounds)
+    warm = list(series[:1000])
+    times: dict[str, list[np.ndarray]] = {k: [] for k in models}
+    events = dict.fromkeys(models, 0)
+    for r in range(rounds):
+        chunk = series[1000 + r * per : 1000 + (r + 1) * per]
+        for k, stream in streams.items():
+            stream.reset()
+            for row in warm:
+                stream.update(row)
+            ns, n_events = _timed_updates(stream, chunk)
+            times[k].append(ns)
+            events[k] += n_events
+    out: dict[str, Any] = {}
+    for k, parts in times.items():
+        ns = np.concatenate(parts)
+        out[f"{k}_update_us_median"] = float(np.median(ns)) / 1e3
+        out[f"{k}_update_us_p99"] = float(np.percentile(ns, 99)) / 1e3
+        out[f"{k}_update_us_mean"] = float(np.mean(ns)) / 1e3
+        out[f"{k}_update_us_best_round_median"] = min(float(np.median(p)) for p in parts) / 1e3
+        out[f"{k}_events"] = events[k]
+    return out
 
 
 def check_simulated_equivalence(n_episodes: int = 460, seed: int = 0) -> dict[str, Any]:
@@ -172,18 +195,18 @@ def run(quick: bool) -> dict[str, Any]:
     """Measure; return ``{"figures": {...}, "rows": [...], "title": ...}``.
 
     Each row is a dict with ``measure``, ``value`` (a formatted string) and
-    ``unit``.
+    ``unit``, and for the acceptance figures ``target`` and ``status``
+    (``ok``/``FAIL``).
     """
     rng = np.random.default_rng(0)
     n_upd = 10_000 if quick else 100_000
     n_naive = 100 if quick else 1_000
     typical = model(rng)
     worst = model(rng, worst=True)
-    series = signal(rng, n_upd + 1_000, typical)
+    series = signal(rng, n_upd + 2_000, typical)
 
     fig: dict[str, Any] = {}
-    fig.update(_update_figures("typical", typical, series, n_upd))
-    fig.update(_update_figures("worst", worst, series, n_upd))
+    fig.update(_update_figures({"typical": typical, "worst": worst}, series, n_upd))
     stream = StreamingDetector(typical, sigma_min=SIGMA_MIN, n_dims=3)
     fig["throughput_sps_single"] = _throughput(stream, series[:n_upd], None)
     fig["throughput_sps_block1000"] = _throughput(stream, series[:n_upd], 1000)
@@ -213,9 +236,18 @@ def run(quick: bool) -> dict[str, Any]:
 
     rows = [
         _row(
-            "update, 10 classes (16/33/50, 1-3 dims): median", fig["typical_update_us_median"], "µs"
+            "update, 10 classes (16/33/50, 1-3 dims): median",
+            fig["typical_update_us_median"],
+            "µs",
+            target="<= 10 µs",
+            ok=fig["typical_update_us_median"] <= 10.0,
         ),
         _row("update, 10 classes: 99th percentile", fig["typical_update_us_p99"], "µs"),
+        _row(
+            "update, 10 classes: median of the best round",
+            fig["typical_update_us_best_round_median"],
+            "µs",
+        ),
         _row("update, 10 x (l=50, 3 dims): median", fig["worst_update_us_median"], "µs"),
         _row("update, 10 x (l=50, 3 dims): 99th percentile", fig["worst_update_us_p99"], "µs"),
         _row("throughput, sample by sample", fig["throughput_sps_single"], "samples/s", 0),
@@ -239,13 +271,22 @@ def run(quick: bool) -> dict[str, Any]:
                 fig["sim_mismatched_episodes"],
                 "episodes",
                 0,
+                target="0",
+                ok=fig["sim_mismatched_episodes"] == 0,
             )
         )
     return {"title": "Online detection (StreamingDetector)", "figures": fig, "rows": rows}
 
 
-def _row(measure: str, value: float, unit: str, digits: int = 1) -> dict[str, str]:
-    return {"measure": measure, "value": f"{value:,.{digits}f}", "unit": unit}
+def _row(
+    measure: str, value: float, unit: str, digits: int = 1, target: str = "", ok: bool | None = None
+) -> dict[str, str]:
+    out = {"measure": measure, "value": f"{value:,.{digits}f}", "unit": unit}
+    if target:
+        out["target"] = target
+    if ok is not None:
+        out["status"] = "ok" if ok else "FAIL"
+    return out
 
 
 def format_table(result: dict[str, Any]) -> str:
@@ -254,7 +295,10 @@ def format_table(result: dict[str, Any]) -> str:
     w0 = max(len(r["measure"]) for r in rows)
     w1 = max(len(r["value"]) for r in rows)
     lines = [result["title"], "-" * (w0 + w1 + 14)]
-    lines += [f"{r['measure']:<{w0}}  {r['value']:>{w1}}  {r['unit']}" for r in rows]
+    lines += [
+        f"{r['measure']:<{w0}}  {r['value']:>{w1}}  {r['unit']:<9}  {r.get('status', '')}".rstrip()
+        for r in rows
+    ]
     return "\n".join(lines)
 
 

@@ -7,11 +7,11 @@ import sys
 
 import numpy as np
 import pytest
-from toydata import toy_dataset
 
 from mtshapelets import Dataset, Episode
 from mtshapelets.cli import main
 from mtshapelets.io import save_db_csv
+from toydata import toy_dataset
 
 SMALL = ["--sl-max", "20", "--n-lengths", "2", "--w-ext", "8"]
 HEADER = "t;x;y;z;label;time_stamps\n"
@@ -68,7 +68,7 @@ T = repr([i / 25 for i in range(30)])
 HOSTILE = {
     "code in a cell": HEADER + f"{T};__import__('os').system('touch PWNED');{CELL};{CELL};[];[]\n",
     "missing column": "t;x;y;label;time_stamps\n" + f"{T};{CELL};{CELL};[];[]\n",
-    "ragged lengths": HEADER + f"{T};{repr([0.0] * 29)};{CELL};{CELL};[];[]\n",
+    "ragged lengths": HEADER + f"{T};{[0.0] * 29!r};{CELL};{CELL};[];[]\n",
     "nan": HEADER + f"{T};{CELL.replace('0.0', 'nan', 1)};{CELL};{CELL};[];[]\n",
     "1e999": HEADER + f"{T};{CELL.replace('0.0', '1e999', 1)};{CELL};{CELL};[];[]\n",
     "non-numeric": HEADER + f"{T};{CELL.replace('0.0', 'abc', 1)};{CELL};{CELL};[];[]\n",

@@ -167,8 +167,8 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
     p["dx"] = 2 * zeta * np.sqrt(kx * m)
     p["dy"] = 2 * zeta * np.sqrt(ky * m)
     p["dz"] = 2 * zeta * np.sqrt(kz * m)
-    p["v_stribeck"] = float(rng.uniform(0.001, 0.004))
-    p["sigma0"] = float(rng.uniform(800.0, 2000.0))
+    p["v_stribeck"] = float(rng.uniform(0.005, 0.015))
+    p["sigma0"] = float(rng.uniform(200.0, 500.0))
     p["sigma1"] = float(rng.uniform(0.5, 2.0))
     p["sigma2"] = float(rng.uniform(0.0, 2.0))
     aniso = float(rng.uniform(0.8, 1.0))
@@ -248,7 +248,7 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
         minimum_jerk(start, hover, rng.uniform(0.9, 1.4), "approach"),
         cruise(hover, down, rng.uniform(0.012, 0.025), 0.15, "descend"),
         hold(down, rng.uniform(0.1, 0.4), "dwell"),
-        cruise(down, end, p["speed"], rng.uniform(0.2, 0.4), "wipe"),
+        cruise(down, end, p["speed"], rng.uniform(0.3, 0.6), "wipe"),
         hold(end, rng.uniform(0.15, 0.6), "stop"),
         minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
         minimum_jerk(up, high, rng.uniform(1.0, 1.5), "lift"),
@@ -277,8 +277,8 @@ def _environment(
         at = float(rng.uniform(0.06, length - 0.07))  # tool position at impact
         phi = float(rng.uniform(-0.15, 0.15))
         env.update(
-            box_on=1.0, box_x0=at + hl, box_k=float(rng.uniform(1500.0, 4000.0)),
-            box_d=float(rng.uniform(5.0, 20.0)), box_cos=np.cos(phi), box_sin=np.sin(phi),
+            box_on=1.0, box_x0=at + hl, box_k=float(rng.uniform(3000.0, 8000.0)),
+            box_d=float(rng.uniform(10.0, 40.0)), box_cos=np.cos(phi), box_sin=np.sin(phi),
             box_h=float(rng.uniform(0.03, 0.06)),
         )  # fmt: skip
     elif kind.startswith("screw"):
