@@ -60,9 +60,9 @@ class SeriesBank:
         """``(mean, inv)`` of every window of ``length`` (cached)."""
         got = self._stats.get(length)
         if got is None:
-            mean, inv, _ = _ks.bank_stats(
-                self.data, self.offsets, self.lengths, length, self.sigma_min
-            )
+            # a single series (detection) is not worth waking the thread pool
+            stats = _ks.bank_stats_serial if len(self) == 1 else _ks.bank_stats
+            mean, inv, _ = stats(self.data, self.offsets, self.lengths, length, self.sigma_min)
             got = (mean, inv)
             self._stats[length] = got
         return got

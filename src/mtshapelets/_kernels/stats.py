@@ -36,6 +36,19 @@ def window_mean_std(x: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray]
     return mean, std
 
 
+@njit(**NJIT_FLAGS)
+def _stats_task(data, offsets, lengths, length, sigma_min, e, x, mean, inv, std) -> None:
+    o = offsets[e]
+    n = lengths[e]
+    if n < length:
+        return
+    mu, sd = window_mean_std(data[x, o : o + n], length)
+    for i in range(mu.shape[0]):
+        mean[x, o + i] = mu[i]
+        std[x, o + i] = sd[i]
+        inv[x, o + i] = 1.0 / sd[i] if (sd[i] >= sigma_min and sd[i] > 0.0) else 1.0
+
+
 @njit(**NJIT_PARALLEL_FLAGS)
 def bank_stats(
     data: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, length: int, sigma_min: float
@@ -47,7 +60,8 @@ def bank_stats(
     ``inv`` and ``std`` of shape ``(D, total)`` where entry ``offsets[e] + i``
     describes the window starting at sample ``i`` of series ``e`` (entries
     past the last window of a series are unused and set to 0).  ``inv`` is
-    ``1 / std`` when ``std >= sigma_min`` and ``1`` otherwise (Eq. 2).
+    ``1 / std`` when ``std >= sigma_min`` (and not 0) and ``1`` otherwise
+    (Eq. 2).
     """
     dd, total = data.shape
     mean = np.zeros((dd, total))
@@ -56,16 +70,22 @@ def bank_stats(
     n_series = offsets.shape[0]
     for task in prange(n_series * dd):
         e = task // dd
-        x = task % dd
-        o = offsets[e]
-        n = lengths[e]
-        if n < length:
-            continue
-        mu, sd = window_mean_std(data[x, o : o + n], length)
-        for i in range(mu.shape[0]):
-            mean[x, o + i] = mu[i]
-            std[x, o + i] = sd[i]
-            inv[x, o + i] = 1.0 / sd[i] if (sd[i] >= sigma_min and sd[i] > 0.0) else 1.0
+        _stats_task(data, offsets, lengths, length, sigma_min, e, task % dd, mean, inv, std)
+    return mean, inv, std
+
+
+@njit(**NJIT_FLAGS)
+def bank_stats_serial(
+    data: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, length: int, sigma_min: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Compute :func:`bank_stats` on one thread (one short series is not worth a pool)."""
+    dd, total = data.shape
+    mean = np.zeros((dd, total))
+    inv = np.zeros((dd, total))
+    std = np.zeros((dd, total))
+    for e in range(offsets.shape[0]):
+        for x in range(dd):
+            _stats_task(data, offsets, lengths, length, sigma_min, e, x, mean, inv, std)
     return mean, inv, std
 
 
