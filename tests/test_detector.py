@@ -278,3 +278,32 @@ def test_bank_stats_match_direct(rng):
             assert mean[1, o + i] == pytest.approx(w.mean(), rel=1e-14)
             sd = w.std()
             assert inv[1, o + i] == pytest.approx(1 / sd if sd >= 0.5 else 1.0, rel=1e-12)
+
+
+def test_model_equals_exhaustive_selection_without_gain_pruning(toy, fitted):
+    """Skipping candidates that cannot reach the best gain changes nothing."""
+    from mtshapelets.candidates import bank_extrema, class_candidates, cluster_sets
+    from mtshapelets.detector import dimension_subsets
+    from mtshapelets.threshold import train_threshold
+
+    series, labels, _ = toy
+    bank = SeriesBank(series, fitted.sigma_min_)
+    ex = bank_extrema(bank, PARAMS["w_ext"])
+    for c in fitted.classes_:
+        y = np.array([c in lab for lab in labels])
+        best = None
+        for di, dims in enumerate(dimension_subsets(3)):
+            for li, length in enumerate(fitted.lengths_):
+                cs = class_candidates(bank, np.flatnonzero(y), np.array(dims), length, ex, None, False)
+                cs = cluster_sets(bank, [cs], 0.5, False)[0]
+                vals = cs.values(bank)
+                d = bank.bmd(vals, np.array(dims), False)
+                for i in range(len(cs)):
+                    t = train_threshold(d[i], y)
+                    key = (t.info_gain, -t.log_density, -di, -li, -i)
+                    if best is None or key > best[0]:
+                        best = (key, vals[i].T, dims, t.delta)
+        s = fitted.shapelets_[c]
+        assert s.dims == best[2]
+        np.testing.assert_array_equal(s.values, best[1])
+        assert s.delta == best[3]

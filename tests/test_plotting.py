@@ -93,7 +93,9 @@ def test_threshold_curves_equal_scipy_gaussian_kde_and_eq3():
     np.testing.assert_allclose(c["P_c"][ok], expect[ok], atol=1e-9)
     assert len(c["crossings"]) >= 1
     # densities integrate to one over a grid spanning three bandwidths
-    assert np.trapezoid(c["f_pos"], g) == pytest.approx(1.0, abs=0.01)
+    from scipy.integrate import trapezoid
+
+    assert trapezoid(c["f_pos"], g) == pytest.approx(1.0, abs=0.01)
 
 
 def test_threshold_curves_without_a_kde_still_return_the_priors():
@@ -228,7 +230,7 @@ from mtshapelets import detector, distance, detection, evaluation, threshold, st
 mts.ShapeletEventDetector
 assert "matplotlib" not in sys.modules, "core imported matplotlib"
 import matplotlib
-before = dict(matplotlib.rcParams)
+before = dict(dict.items(matplotlib.rcParams))  # raw: no backend resolution
 backend = matplotlib.rcParams._get_backend_or_none()
 import numpy as np
 from mtshapelets.plotting import plot_parameter_influence
@@ -239,7 +241,7 @@ doc = {"grid": {"w_ext": [5, 9]}, "points": [
      "mean_fit_seconds": 2.0}]}
 plot_parameter_influence(doc).savefig(sys.argv[1])
 assert "matplotlib.pyplot" not in sys.modules, "pyplot imported"
-assert dict(matplotlib.rcParams) == before, "rcParams changed"
+assert dict(dict.items(matplotlib.rcParams)) == before, "rcParams changed"
 assert matplotlib.rcParams._get_backend_or_none() == backend, "backend selected"
 print("ok")
 """

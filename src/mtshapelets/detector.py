@@ -30,6 +30,7 @@ _THRESHOLD_KINDS = {
     _kt.KIND_KDE: "kde",
     _kt.KIND_NO_CROSSING: "no-crossing",
     _kt.KIND_DEGENERATE: "degenerate",
+    _kt.KIND_PRUNED: "pruned",
 }
 
 
@@ -385,12 +386,17 @@ class ShapeletEventDetector(ParamsMixin):
                 rows = np.flatnonzero(owner[start:stop] == k)
                 if rows.shape[0] == 0:
                     continue
+                # candidates whose best split cannot reach the gain already
+                # found are not given a threshold (exact: they cannot win)
+                floor = best[c].ig if c in best else -np.inf
                 delta, gain, dens, kind = _kt.train_many(
-                    np.ascontiguousarray(dmat[rows]), y[c], dens_neg
+                    np.ascontiguousarray(dmat[rows]), y[c], dens_neg, floor
                 )
                 # best of this chunk: higher gain, then lower (log) density, then
                 # earlier in Alg. 1's order (dims, length, candidate)
                 r = int(np.lexsort((local[start + rows], dens, -gain))[0])
+                if kind[r] == _kt.KIND_PRUNED:
+                    continue  # every candidate of this chunk was below the floor
                 g, e = float(gain[r]), float(dens[r])
                 rank = (di, li, int(local[start + rows[r]]))
                 cur = best.get(c)

@@ -24,6 +24,7 @@ SQRT_2PI = np.sqrt(2.0 * np.pi)
 KIND_KDE = 0  # a root of P_c - 0.5 (Alg. 3)
 KIND_NO_CROSSING = 1  # both KDEs exist but P_c never crosses 0.5 between the data
 KIND_DEGENERATE = 2  # a KDE cannot be built (fewer than 2 values or zero spread)
+KIND_PRUNED = 3  # no split can reach the gain to beat: not computed
 
 
 @njit(**NJIT_FLAGS)
@@ -172,51 +173,89 @@ def _lipschitz(a, b, pos, hp, neg, hn):
 
 
 @njit(**NJIT_FLAGS)
-def _sweep_roots(uniq, m, step, pos, hp, wp, neg, hn, wn, roots, where):
-    """All roots of ``g`` in ``(u_0, u_{m-1}]``, found by a certified sweep.
+def _scan(cur, gcur, b, s, step, pos, hp, wp, neg, hn, wn, roots, where, found):
+    """Certified search for the roots of ``g`` in ``(cur, b]``, ``g(cur) = gcur`` known.
 
-    Walking from ``u_0`` upwards with ``g`` known exactly at one point ``x``,
     ``|g(x)| > L (b - x)`` (``L`` from :func:`_lipschitz`) proves that ``g``
-    has no root in ``(x, b]``, so most of the line is crossed without
-    evaluating ``g``; otherwise ``g`` is evaluated a little further on (by
-    ``|g(x)| / L``, at least ``step``, at most the next distance value) and a
-    sign change is refined by the Illinois method.  Two roots closer together
-    than ``step`` inside one gap can be missed; nothing else.
+    has no root in ``(x, b]``; otherwise ``g`` is evaluated a little further
+    on (by ``|g(x)| / L``, at least ``step``, at most ``b``) and a sign change
+    is refined by the Illinois method.  Two roots closer together than
+    ``step`` can be missed; nothing else.  Roots go to ``roots[found:]``
+    with split index ``s``.  Returns ``(found, x, g(x))`` for the last point
+    where ``g`` is known.
+    """
+    while cur < b:
+        lip = _lipschitz(cur, b, pos, hp, neg, hn)
+        if gcur != 0.0 and abs(gcur) > lip * (b - cur) * (1.0 + 1e-9) + 1e-12:
+            break  # certified: no root in (cur, b]
+        nxt = cur + abs(gcur) / lip if lip > 0.0 else b
+        if nxt < cur + step:
+            nxt = cur + step
+        if nxt > b:
+            nxt = b
+        gn = _g(nxt, pos, hp, wp, neg, hn, wn)
+        x = np.nan
+        if gn == 0.0:
+            x = nxt
+        elif gcur != 0.0 and (gcur > 0.0) != (gn > 0.0):
+            x = _illinois(cur, nxt, gcur, gn, pos, hp, wp, neg, hn, wn)
+        if not np.isnan(x) and found < roots.shape[0]:
+            roots[found] = x
+            where[found] = s
+            found += 1
+        cur = nxt
+        gcur = gn
+    return found, cur, gcur
 
-    Writes roots to ``roots`` and the split each falls in (``u_s < x <=
-    u_{s+1}``) to ``where``; returns how many (at most ``roots.shape[0]``).
+
+@njit(**NJIT_FLAGS)
+def _sweep_roots(uniq, m, step, pos, hp, wp, neg, hn, wn, roots, where):
+    """All roots of ``g`` in ``(u_0, u_{m-1}]``, by one certified sweep upwards.
+
+    The point where ``g`` is known is carried from one interval to the next,
+    so most of the line is crossed without evaluating ``g`` (see
+    :func:`_scan`).  Writes roots to ``roots`` and the split each falls in
+    (``u_s < x <= u_{s+1}``) to ``where``; returns how many.
     """
     found = 0
     cur = uniq[0]
     gcur = _g(cur, pos, hp, wp, neg, hn, wn)
     for s in range(m - 1):
-        b = uniq[s + 1]
-        while cur < b:
-            lip = _lipschitz(cur, b, pos, hp, neg, hn)
-            if gcur != 0.0 and abs(gcur) > lip * (b - cur) * (1.0 + 1e-9) + 1e-12:
-                break  # certified: no root in (cur, b]
-            nxt = cur + abs(gcur) / lip if lip > 0.0 else b
-            if nxt < cur + step:
-                nxt = cur + step
-            if nxt > b:
-                nxt = b
-            gn = _g(nxt, pos, hp, wp, neg, hn, wn)
-            x = np.nan
-            if gn == 0.0:
-                x = nxt
-            elif gcur != 0.0 and (gcur > 0.0) != (gn > 0.0):
-                x = _illinois(cur, nxt, gcur, gn, pos, hp, wp, neg, hn, wn)
-            if not np.isnan(x) and found < roots.shape[0]:
-                roots[found] = x
-                where[found] = s
-                found += 1
-            cur = nxt
-            gcur = gn
+        found, cur, gcur = _scan(
+            cur, gcur, uniq[s + 1], s, step, pos, hp, wp, neg, hn, wn, roots, where, found
+        )
     return found
 
 
 @njit(**NJIT_FLAGS)
-def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool):
+def _best_levels_roots(uniq, gains, n_split, step, pos, hp, wp, neg, hn, wn, roots, where):
+    """Roots in the intervals of the three highest information-gain levels.
+
+    Most good candidates cross ``P_c = 0.5`` right in their best split, which
+    this finds with a handful of evaluations of ``g``.  Returns how many roots
+    were found (all of the highest level that has any), 0 if none.
+    """
+    rank = np.argsort(-gains, kind="mergesort")
+    r = 0
+    levels = 0
+    found = 0
+    while r < n_split and levels < 3:
+        level = gains[rank[r]]
+        while r < n_split and gains[rank[r]] == level:
+            s = rank[r]
+            g0 = _g(uniq[s], pos, hp, wp, neg, hn, wn)
+            found, _, _ = _scan(
+                uniq[s], g0, uniq[s + 1], s, step, pos, hp, wp, neg, hn, wn, roots, where, found
+            )
+            r += 1
+        if found > 0:
+            return found
+        levels += 1
+    return 0
+
+
+@njit(**NJIT_FLAGS)
+def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float = -np.inf):
     """Alg. 3 for one candidate.
 
     Parameters
@@ -225,6 +264,10 @@ def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool):
     y : (N,) bool, whether each series contains the class.
     density_of_negatives : use ``f̄_c(delta)`` instead of ``f_c(delta)`` as the
         tie-breaking density.
+    floor : information gain another candidate already reached.  The gain
+        of any threshold is at most the best split's, so a candidate whose
+        best split stays below ``floor`` cannot win: it is returned at once
+        with ``kind = KIND_PRUNED``, gain = its best split's, delta NaN.
 
     Returns
     -------
@@ -285,6 +328,13 @@ def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool):
     for s in range(n_split):
         gains[s] = info_gain(cum_p[s], cum_n[s], pos_all, float(n_all))
 
+    top = 0.0
+    for s in range(n_split):
+        if gains[s] > top:
+            top = gains[s]
+    if top < floor:
+        return np.nan, top, np.inf, KIND_PRUNED
+
     hp = scott_bandwidth(pos)
     hn = scott_bandwidth(neg)
     kde_ok = hp > 0.0 and hn > 0.0
@@ -294,7 +344,11 @@ def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool):
     if kde_ok and n_split > 0:
         roots = np.empty(4 * m + 8)
         where = np.empty(4 * m + 8, dtype=np.int64)
-        nr = _sweep_roots(uniq, m, 0.25 * min(hp, hn), pos, hp, wp, neg, hn, wn, roots, where)
+        step = 0.25 * min(hp, hn)
+        # the best gain levels first; only if they hold no root, the whole line
+        nr = _best_levels_roots(uniq, gains, n_split, step, pos, hp, wp, neg, hn, wn, roots, where)
+        if nr == 0:
+            nr = _sweep_roots(uniq, m, step, pos, hp, wp, neg, hn, wn, roots, where)
         best_gain = -1.0
         best_delta = np.inf
         best_dens = np.inf
@@ -336,15 +390,15 @@ def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool):
 
 
 @njit(**NJIT_PARALLEL_FLAGS)
-def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool):
-    """:func:`train_one` for every row of ``dmat`` ``(C, N)``."""
+def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float):
+    """:func:`train_one` for every row of ``dmat`` ``(C, N)`` with the same ``floor``."""
     c = dmat.shape[0]
     delta = np.empty(c)
     gain = np.empty(c)
     dens = np.empty(c)
     kind = np.empty(c, dtype=np.int64)
     for i in prange(c):
-        a, b, e, k = train_one(dmat[i], y, density_of_negatives)
+        a, b, e, k = train_one(dmat[i], y, density_of_negatives, floor)
         delta[i] = a
         gain[i] = b
         dens[i] = e

@@ -141,15 +141,20 @@ def _smooth(x: np.ndarray, width: int) -> np.ndarray:
     return np.convolve(np.pad(x, (width // 2, width - 1 - width // 2), mode="edge"), k, "valid")
 
 
-def _screw_spacing(kind: str) -> float:
-    """Minimum distance of screws (m); more where the recording is cut between them."""
-    return SCREW_SPACING + (0.05 if kind == "screw_2_split" else 0.0)
+def _screw_spacing(kind: str, half_len: float) -> float:
+    """Minimum distance of screws (m).
+
+    At least ``SCREW_SPACING``, and far enough that a head has left the
+    sponge's rear edge before the front edge catches on the next one; more
+    where the recording is cut between two screws.
+    """
+    spacing = max(SCREW_SPACING, 2 * half_len + 0.025)
+    return spacing + (0.05 if kind == "screw_2_split" else 0.0)
 
 
 def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str, float]:
     """Every scalar parameter of one recording (SI units)."""
-    spacing = _screw_spacing(kind)
-    kind = base_kind(kind)
+    full_kind, kind = kind, base_kind(kind)
     p: dict[str, float] = {}
     p["sponge_angle"] = theta = _u(rng, sc.sponge_angle)
     ls, ws = _u(rng, sc.sponge_length), _u(rng, sc.sponge_width)
@@ -178,6 +183,7 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
     p["a00"], p["a01"], p["a10"], p["a11"] = (float(v) for v in a.ravel())
     p["speed"] = _u(rng, sc.speed)
 
+    spacing = _screw_spacing(full_kind, p["half_len"])
     need = {
         "screw_1": EVENT_START_MARGIN + EVENT_END_MARGIN + 0.02,
         "screw_2": EVENT_START_MARGIN + EVENT_END_MARGIN + spacing + 0.02,
@@ -247,7 +253,7 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
         hold(start, rng.uniform(0.2, 0.9), "idle"),
         minimum_jerk(start, hover, rng.uniform(0.9, 1.4), "approach"),
         cruise(hover, down, rng.uniform(0.012, 0.025), 0.15, "descend"),
-        hold(down, rng.uniform(0.1, 0.4), "dwell"),
+        hold(down, rng.uniform(0.0, 0.2), "dwell"),
         cruise(down, end, p["speed"], rng.uniform(0.3, 0.6), "wipe"),
         hold(end, rng.uniform(0.15, 0.6), "stop"),
         minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
@@ -261,7 +267,7 @@ def _environment(
     kind: str, p: dict[str, float], sc: Scenario, rng: np.random.Generator
 ) -> tuple[dict[str, float], dict[str, np.ndarray]]:
     """Kind-specific objects: movable box, screws, fixed box beside the path."""
-    spacing = _screw_spacing(kind)
+    spacing = _screw_spacing(kind, p["half_len"])
     kind = base_kind(kind)
     length = p["wipe_length"]
     hl = p["half_len"]
@@ -287,7 +293,7 @@ def _environment(
         at = EVENT_START_MARGIN + np.sort(rng.uniform(0, slack, k)) + spacing * np.arange(k)
         h = rng.uniform(sc.screw_height[0], sc.screw_height[1], k)
         ride = h * rng.uniform(1.2, 2.5, k)
-        catch = h * rng.uniform(400.0, 800.0, k) * (1 + 0.2 * p["n0"])
+        catch = h * rng.uniform(300.0, 600.0, k) * (1 + 0.15 * p["n0"])
         screws = {
             "x": at + hl + env["screw_r"] - ride,
             "dn": p["ks"] * rng.uniform(0.25, 0.5, k) * h,
@@ -320,8 +326,7 @@ def _label_steps(
     step = {k: round(v * rate) for k, v in ph.starts.items()}
     onset, stop, rel = step["wipe"], step["stop"], step["release"]
     ev: dict[str, list[int]] = {}
-    settled = float(np.median(normal[step["dwell"] : onset]))
-    ev["wipe_start"] = [_first(normal >= 0.25 * settled)]
+    ev["wipe_start"] = [_first(normal >= 0.25 * p["n0"])]  # a quarter of the set-point
     before = float(np.median(normal[stop:rel]))
     ev["wipe_end"] = [_first(normal <= 0.75 * before, rel)]
     if kind == "movable_box":
