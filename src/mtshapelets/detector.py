@@ -147,6 +147,10 @@ class ShapeletEventDetector(ParamsMixin):
         The ``sigma_min`` used (given or estimated).
     n_dims_ : int
         Number of dimensions of the training series.
+    rate_ : float or None
+        Sampling rate given to :meth:`fit` (Hz), if any.
+    dim_names_ : tuple of str or None
+        Dimension names given to :meth:`fit`, if any.
     lengths_ : tuple of int
         Candidate lengths.
     n_candidates_ : int
@@ -239,6 +243,8 @@ class ShapeletEventDetector(ParamsMixin):
         series_list: Sequence[np.ndarray],
         labels: Sequence[Iterable[str]],
         *,
+        rate: float | None = None,
+        dim_names: Sequence[str] | None = None,
         progress: Callable[[str], None] | None = None,
     ) -> ShapeletEventDetector:
         """Learn a shapelet for every class that occurs in ``labels``.
@@ -249,6 +255,11 @@ class ShapeletEventDetector(ParamsMixin):
             Training episodes.
         labels : sequence of iterables of str
             The classes that occurred in each episode (no times needed).
+        rate : float, optional
+            Sampling rate of the series in Hz; stored (``rate_``) so that
+            tools can turn sample indices into seconds.
+        dim_names : sequence of str, optional
+            Names of the dimensions, stored as ``dim_names_``.
         progress : callable, optional
             Called with a short message after each (dimensions, length) step.
 
@@ -270,6 +281,12 @@ class ShapeletEventDetector(ParamsMixin):
         for i, s in enumerate(series):
             if s.shape[1] != n_dims:
                 raise DataError(f"series {i} has {s.shape[1]} dimensions, series 0 has {n_dims}")
+        if rate is not None and not (np.isfinite(float(rate)) and float(rate) > 0):
+            raise ValueError(f"rate must be a positive number of Hz, got {rate!r}")
+        if dim_names is not None and len(tuple(dim_names)) != n_dims:
+            raise ValueError(
+                f"dim_names has {len(tuple(dim_names))} names for {n_dims} dimensions"
+            )
         classes = tuple(sorted(set().union(*label_sets)))
         if not classes:
             raise DataError("no episode has a label: nothing to learn")
@@ -331,6 +348,8 @@ class ShapeletEventDetector(ParamsMixin):
         self.shapelets_ = {c: best[c].shapelet for c in self.classes_}
         self.sigma_min_ = float(sigma_min)
         self.n_dims_ = int(n_dims)
+        self.rate_ = None if rate is None else float(rate)
+        self.dim_names_ = None if dim_names is None else tuple(str(d) for d in dim_names)
         self.lengths_ = lengths
         self.n_candidates_ = int(n_candidates)
         self.n_windows_ = int(n_windows)

@@ -5,7 +5,8 @@ Schema (version 1)::
     {"format": "mtshapelets-model", "schema_version": 1,
      "library_version": "0.1.0",
      "params": {... every __init__ parameter ...},
-     "sigma_min": 0.33, "n_dims": 3, "lengths": [16, 33, 50],
+     "sigma_min": 0.33, "n_dims": 3, "rate": 25.0, "dim_names": ["x", "y", "z"],
+     "lengths": [16, 33, 50],
      "training": {"n_episodes": 414, "n_candidates": 1982, "n_windows": 5788041,
                   "fit_seconds": 1.2, "class_counts": {"wipe_start": 333, ...},
                   "unlearned_classes": []},
@@ -65,6 +66,8 @@ def model_to_dict(det) -> dict[str, Any]:
         "params": det.get_params(),
         "sigma_min": float(det.sigma_min_),
         "n_dims": int(det.n_dims_),
+        "rate": det.rate_,
+        "dim_names": None if det.dim_names_ is None else list(det.dim_names_),
         "lengths": [int(v) for v in det.lengths_],
         "training": {
             "n_episodes": int(det.n_train_),
@@ -185,6 +188,18 @@ def model_from_dict(data: Any, cls=None, where: str = "model"):
     det.shapelets_ = {c: shapelets[c] for c in det.classes_}
     det.sigma_min_ = sigma_min
     det.n_dims_ = n_dims
+    rate = data.get("rate")
+    det.rate_ = None if rate is None else _num(rate, f"{where}: rate")
+    if det.rate_ is not None and det.rate_ <= 0:
+        raise ModelError(f"{where}: rate must be positive, got {det.rate_}")
+    names = data.get("dim_names")
+    if names is not None and (
+        not isinstance(names, list)
+        or len(names) != n_dims
+        or not all(isinstance(v, str) for v in names)
+    ):
+        raise ModelError(f"{where}: 'dim_names' must be a list of {n_dims} strings")
+    det.dim_names_ = None if names is None else tuple(names)
     det.lengths_ = lengths
     det.n_candidates_ = _int(training.get("n_candidates", 0), f"{where}: n_candidates")
     det.n_windows_ = _int(training.get("n_windows", 0), f"{where}: n_windows")

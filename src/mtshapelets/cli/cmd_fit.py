@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     if progress:
         progress(f"loaded {len(ds)} episodes, classes {', '.join(ds.classes)}")
     det = ShapeletEventDetector(**learning_params(args))
-    det.fit(ds.series, ds.labels, progress=progress)
+    det.fit(ds.series, ds.labels, rate=ds.rate, dim_names=ds.dim_names, progress=progress)
     det.save(args.output)
     for c in det.classes_:
         s = det.shapelets_[c]

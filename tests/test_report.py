@@ -1,0 +1,232 @@
+"""The report: summary, Table II, self-contained HTML, Markdown, CLI, headless browser."""
+
+import base64
+import io
+import json
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from toydata import toy_dataset
+
+pytest.importorskip("matplotlib")
+
+from mtshapelets.cli.main import main  # noqa: E402
+from mtshapelets.dataset import Dataset, Episode  # noqa: E402
+from mtshapelets.detector import ShapeletEventDetector  # noqa: E402
+from mtshapelets.evaluation.splits import train_test_indices  # noqa: E402
+from mtshapelets.io.dbcsv import save_db_csv  # noqa: E402
+from mtshapelets.report import (  # noqa: E402
+    build_report,
+    count_windows,
+    dataset_summary,
+    format_pruning_table,
+    pruning_comparison,
+)
+
+PARAMS = {"sl_max": 20, "n_lengths": 2, "w_ext": 5}
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def ds():
+    series, labels, events = toy_dataset(seed=2, n=30)
+    return Dataset([Episode(s, events=e, name=f"ep{i}")
+                    for i, (s, e) in enumerate(zip(series, events, strict=True))])
+
+
+@pytest.fixture(scope="module")
+def report(ds, tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    lines = []
+    rep = build_report(ds, out, params=PARAMS, folds=3, table2=True,
+                       table2_fractions=(0.3, 0.7), progress=lines.append)
+    return rep, lines
+
+
+def test_dataset_summary_counts(ds):
+    s = dataset_summary(ds)
+    assert s["episodes"] == 30 and s["dims"] == ["x", "y", "z"] and s["rate_hz"] == 25.0
+    assert s["empty_episodes"] == sum(1 for lab in ds.labels if not lab)
+    for c, v in s["classes"].items():
+        assert v["events"] == sum(len(e.get(c, [])) for e in ds.events)
+        assert v["episodes"] == sum(1 for lab in ds.labels if c in lab)
+    n = [ep.n_samples for ep in ds]
+    assert s["samples"] == {"min": min(n), "median": float(np.median(n)), "max": max(n)}
+    assert s["duration_s"] == pytest.approx(sum(n) / 25.0)
+
+
+def test_count_windows_equals_the_detectors_count(ds):
+    det = ShapeletEventDetector(**PARAMS, pruning="both").fit(ds.series, ds.labels)
+    assert count_windows(ds.series, ds.labels, PARAMS) == det.n_windows_
+    det = ShapeletEventDetector(**PARAMS, pruning="none").fit(ds.series[:12], ds.labels[:12])
+    assert count_windows(ds.series[:12], ds.labels[:12], PARAMS) == det.n_candidates_
+
+
+def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_pruning_row(ds):
+    lines = []
+    rows = pruning_comparison(ds, PARAMS, fractions=(0.3, 0.7), seed=1, progress=lines.append)
+    assert [(r.train_fraction, r.pruning) for r in rows] == [
+        (f, m) for f in (0.3, 0.7) for m in ("none", "extrema", "cluster", "both")
+    ]
+    skipped = [r for r in rows if r.result is None]
+    assert [(r.train_fraction, r.pruning) for r in skipped] == [(0.7, "none")]
+    assert "only with --full" in skipped[0].skipped
+    for frac in (0.3, 0.7):
+        train, _ = train_test_indices(ds.labels, frac, 1)
+        ran = [r for r in rows if r.train_fraction == frac and r.result is not None]
+        for r in ran:
+            assert r.result.folds[0].train == tuple(train.tolist())  # the same split
+            assert r.windows == count_windows(
+                [ds.series[i] for i in train], [ds.labels[i] for i in train], PARAMS
+            )
+            assert 0 < r.share <= 1
+            assert r.fit_seconds > 0
+        by = {r.pruning: r for r in ran}
+        if "none" in by:
+            assert by["none"].candidates == by["none"].windows  # every window
+            assert by["both"].candidates < by["none"].candidates
+        assert by["both"].candidates <= by["extrema"].candidates
+    text = format_pruning_table(rows)
+    assert "n/a (only with --full)" in text and "100%" in text
+    assert len([ln for ln in lines if "Table II row" in ln]) == 2 * 7 + 1
+    full = pruning_comparison(ds, PARAMS, fractions=(0.7,), modes=("none",), full=True)
+    assert full[0].result is not None and full[0].share == 1.0
+
+
+def test_report_files_and_self_contained_html(report):
+    rep, lines = report
+    out = rep.out_dir
+    assert {p.name for p in out.iterdir()} >= {"index.html", "report.md", "results.json",
+                                               "model.json", "figures"}
+    page = rep.html.read_text(encoding="utf-8")
+    imgs = re.findall(r"<img\b[^>]*>", page)
+    assert len(imgs) == len(rep.figures) >= 1 + 2 * len(rep.model.classes_)
+    from matplotlib.image import imread
+
+    for tag in imgs:
+        m = re.search(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', tag)
+        assert m, f"image not embedded: {tag[:80]}"
+        raw = base64.b64decode(m.group(1), validate=True)
+        assert raw[:8] == PNG_MAGIC
+        assert imread(io.BytesIO(raw)).shape[0] > 100  # decodes as an image
+    # nothing is loaded from elsewhere: the page opens offline
+    assert not re.search(r'(src|href)="(?!data:)', page)
+    assert "<link" not in page and "@import" not in page
+    for heading in ("Data set", "Table I", "Table II", "Fig. 3", "Fig. 4", "Fig. 5"):
+        assert heading in page
+    # tables are real HTML tables with the numbers of the results
+    assert page.count("<table>") == 3
+    avg = rep.cv.average["precision"]
+    assert f"{avg:.3f}" in page
+    assert any("Table I" in ln for ln in lines) and any("figures written" in ln for ln in lines)
+
+
+def test_markdown_references_the_png_files_and_json_has_the_numbers(report):
+    rep, _ = report
+    md = rep.markdown.read_text(encoding="utf-8")
+    refs = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert len(refs) == len(rep.figures)
+    for ref in refs:
+        p = rep.out_dir / ref
+        assert p.is_file() and p.read_bytes()[:8] == PNG_MAGIC
+    assert "| label | number | prec | recall | Δ time [s] |" in md
+    doc = json.loads(rep.results_json.read_text())
+    assert doc["table1"] == json.loads(json.dumps(rep.cv.to_json_dict()))
+    assert len(doc["table2"]) == 8 and doc["table2"][4]["skipped"] == "only with --full"
+    assert doc["summary"]["episodes"] == 30
+    det = ShapeletEventDetector.load(rep.model_json)
+    assert det.shapelets_ == rep.model.shapelets_
+
+
+def test_report_figures_show_the_model_fitted_on_all_episodes(ds, report):
+    rep, _ = report
+    det = ShapeletEventDetector(**PARAMS).fit(ds.series, ds.labels)
+    assert rep.model.shapelets_ == det.shapelets_
+    names = {p.name for p in rep.figures}
+    for c in det.classes_:
+        assert f"threshold_{c}.png" in names and f"detection_{c}.png" in names
+    assert "shapelets.png" in names
+
+
+def test_report_accepts_a_sweep_for_fig6(ds, tmp_path):
+    doc = {"grid": {"d_max": [0.3, 0.5]}, "design": "one-at-a-time", "split": {"folds": 2},
+           "points": [{"varied": {"d_max": d}, "average": {"precision": p, "recall": 1.0},
+                       "mean_fit_seconds": 1.0} for d, p in ((0.3, 0.9), (0.5, 0.95))]}
+    det = ShapeletEventDetector(**PARAMS).fit(ds.series, ds.labels)
+    rep = build_report(ds, tmp_path, params=PARAMS, folds=2, model=det, sweep=doc)
+    assert (tmp_path / "figures" / "sweep.png").is_file()
+    assert "Fig. 6" in rep.html.read_text(encoding="utf-8")
+    assert "Table II" not in rep.html.read_text(encoding="utf-8")
+
+
+def test_cli_report(ds, tmp_path, capsys):
+    data = tmp_path / "db.csv"
+    save_db_csv(ds, data)
+    out = tmp_path / "rep"
+    rc = main(["report", str(data), "--out", str(out), "--folds", "2",
+               "--sl-max", "20", "--n-lengths", "2", "--w-ext", "5"])
+    captured = capsys.readouterr()
+    assert rc == 0, captured.err
+    assert (out / "index.html").is_file() and (out / "report.md").is_file()
+    assert captured.out.strip().splitlines()[-1] == f"report: {(out / 'index.html').resolve()}"
+    assert "fold 2/2" in captured.err
+    doc = json.loads((out / "results.json").read_text())
+    assert doc["table1"]["params"]["sl_max"] == 20 and doc["table2"] == []
+    # the model of the report can be given instead of fitted
+    rc = main(["report", str(data), "--out", str(tmp_path / "rep2"), "--folds", "2",
+               "--sl-max", "20", "--n-lengths", "2", "--model", str(out / "model.json"), "-q"])
+    captured = capsys.readouterr()
+    assert rc == 0 and captured.err == ""
+    assert (tmp_path / "rep2" / "model.json").read_text() == (out / "model.json").read_text()
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [(["--full"], "--full needs --table2"), (["--sweep", "missing.json"], "missing.json")],
+)
+def test_cli_report_errors(ds, tmp_path, capsys, extra, message):
+    data = tmp_path / "db.csv"
+    save_db_csv(ds, data)
+    rc = main(["report", str(data), "--out", str(tmp_path / "o"), *extra])
+    err = capsys.readouterr().err
+    assert rc == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+#: Appended to a copy of the page: after loading, count images that decoded.
+_PROBE = (
+    "<script>window.addEventListener('load',function(){var im=Array.from(document.images);"
+    "document.body.setAttribute('data-images',im.length+'/'+im.filter(function(i){"
+    "return i.complete&&i.naturalWidth>0;}).length);});</script></body>"
+)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
+def test_html_renders_in_headless_chromium_with_every_image_loaded(report, tmp_path):
+    rep, _ = report
+    probe = tmp_path / "probe.html"
+    probe.write_text(rep.html.read_text(encoding="utf-8").replace("</body>", _PROBE),
+                     encoding="utf-8")
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
+    dom = subprocess.run(
+        [CHROMIUM, *flags, "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()],
+        capture_output=True, text=True, timeout=120,
+    )
+    m = re.search(r'data-images="(\d+)/(\d+)"', dom.stdout)
+    assert m, dom.stderr[-2000:]
+    assert int(m.group(1)) == len(rep.figures) == int(m.group(2))
+    shot = tmp_path / "shot.png"
+    subprocess.run(
+        [CHROMIUM, *flags, "--window-size=1280,2400", f"--screenshot={shot}",
+         rep.html.as_uri()],
+        capture_output=True, timeout=120, check=True,
+    )
+    from matplotlib.image import imread
+
+    img = imread(shot)
+    assert img.shape[:2] == (2400, 1280)
+    assert (img[..., :3] < 0.9).any(axis=2).mean() > 0.02  # text and figures, not blank
