@@ -403,11 +403,9 @@ def test_save_refuses_unrepresentable_dim_names(tmp_path, name):
 def test_save_refuses_what_load_would_refuse(tmp_path):
     with pytest.raises(DataError, match="no samples"):
         save_db_csv(Dataset([Episode(np.zeros((0, 3)))]), tmp_path / "a.csv")
-    bad_times = Episode(np.zeros((3, 3)), times=[0.0, 0.2, 0.1])
-    with pytest.raises(DataError, match="not strictly increasing at sample 2"):
-        save_db_csv(Dataset([bad_times]), tmp_path / "b.csv")
+    stepped_back = Episode(np.zeros((3, 3)), times=[0.0, 0.2, 0.1])  # kept as given
     with pytest.raises(DataError, match="needs a Dataset"):
-        save_db_csv([bad_times], tmp_path / "c.csv")
+        save_db_csv([stepped_back], tmp_path / "c.csv")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -549,13 +547,12 @@ def test_empty_episode(tmp_path):
     "t_cell",
     ["[0.0, 0.04, 0.03, 0.12]", "[0.0, 0.04, 0.04, 0.12]"],
 )
-def test_non_monotonic_t(tmp_path, t_cell):
+def test_non_monotonic_t_is_kept_as_given(tmp_path, t_cell):
+    # learning never reads t (events are sample indices), so a recording with a
+    # repeated or stepped-back stamp loads unchanged instead of being refused
     _, x, y, z = _good_cells(4)
-    _expect(
-        tmp_path,
-        _row(t_cell, x, y, z),
-        match=r"field 't': time is not strictly increasing at sample 2",
-    )
+    ds = _load_rows(tmp_path, _row(t_cell, x, y, z))
+    np.testing.assert_array_equal(ds[0].times, ast.literal_eval(t_cell))
 
 
 CODE = "__import__('os').system('touch {marker}')"
@@ -617,8 +614,8 @@ def test_deep_unary_chain_in_label(tmp_path):
         ("['a']", "[1]", r"time_stamps\[0\] is '1', expected a list of sample indices"),
         (
             "['a']",
-            "[[1.0]]",
-            r"time_stamps\[0\]\[0\] is '1.0' \(float\); sample indices must be int",
+            "[[1.5]]",
+            r"time_stamps\[0\]\[0\] is '1.5' \(float\); sample indices must be whole",
         ),
         ("['a']", "[[True]]", r"time_stamps\[0\]\[0\] is 'True' \(bool\)"),
         ("['a']", "[['1']]", r"time_stamps\[0\]\[0\] is \"'1'\" \(str\)"),
@@ -698,3 +695,9 @@ def test_directory_instead_of_file(tmp_path):
     with pytest.raises(OSError):
         load_db_csv(tmp_path)
     assert os.path.isdir(tmp_path)
+
+
+def test_whole_float_indices_are_accepted(tmp_path):
+    t, x, y, z = _good_cells(4)
+    ds = _load_rows(tmp_path, _row(t, x, y, z, "['a']", "[[1.0, 3]]"))
+    assert ds[0].events == {"a": [1, 3]}

@@ -5,13 +5,14 @@ import sys
 
 import numpy as np
 import pytest
+
 from toydata import toy_dataset
 
 pytest.importorskip("matplotlib")
 
-from mtshapelets.dataset import Dataset, Episode  # noqa: E402
-from mtshapelets.detector import ShapeletEventDetector  # noqa: E402
-from mtshapelets.plotting import (  # noqa: E402
+from mtshapelets.dataset import Dataset, Episode
+from mtshapelets.detector import ShapeletEventDetector
+from mtshapelets.plotting import (
     channel_colors,
     place_shapelet,
     plot_detection,
@@ -20,7 +21,7 @@ from mtshapelets.plotting import (  # noqa: E402
     plot_threshold,
     threshold_curves,
 )
-from mtshapelets.threshold import train_threshold  # noqa: E402
+from mtshapelets.threshold import train_threshold
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 PARAMS = {"sl_max": 20, "n_lengths": 2, "w_ext": 5}
@@ -40,7 +41,7 @@ def assert_png(path):
 
 @pytest.fixture(scope="module")
 def toy():
-    series, labels, events = toy_dataset(seed=3, n=30)
+    series, _labels, events = toy_dataset(seed=3, n=30)
     ds = Dataset([Episode(s, events=e) for s, e in zip(series, events, strict=True)])
     det = ShapeletEventDetector(**PARAMS).fit(ds.series, ds.labels)
     return ds, det
@@ -122,7 +123,7 @@ def test_detection_figure_marks_exactly_what_detect_finds(toy, tmp_path):
             np.testing.assert_array_equal(data["clipped"], np.minimum(data["profile"], shp.delta))
             assert all(data["clipped"][o] < shp.delta for o in data["offsets"])
             assert [o + shp.length // 2 for o in data["offsets"]] == expect
-            for o, placed in zip(data["offsets"], data["placed"], strict=True):
+            for _o, placed in zip(data["offsets"], data["placed"], strict=True):
                 assert placed.shape == shp.values.shape
             # the markers of the bottom panel sit at the detections (seconds)
             markers = [ln for ln in fig.axes[-1].get_lines() if ln.get_marker() == "o"]

@@ -9,16 +9,17 @@ import subprocess
 
 import numpy as np
 import pytest
+
 from toydata import toy_dataset
 
 pytest.importorskip("matplotlib")
 
-from mtshapelets.cli.main import main  # noqa: E402
-from mtshapelets.dataset import Dataset, Episode  # noqa: E402
-from mtshapelets.detector import ShapeletEventDetector  # noqa: E402
-from mtshapelets.evaluation.splits import train_test_indices  # noqa: E402
-from mtshapelets.io.dbcsv import save_db_csv  # noqa: E402
-from mtshapelets.report import (  # noqa: E402
+from mtshapelets.cli.main import main
+from mtshapelets.dataset import Dataset, Episode
+from mtshapelets.detector import ShapeletEventDetector
+from mtshapelets.evaluation.splits import train_test_indices
+from mtshapelets.io.dbcsv import save_db_csv
+from mtshapelets.report import (
     build_report,
     count_windows,
     dataset_summary,
@@ -32,7 +33,7 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def ds():
-    series, labels, events = toy_dataset(seed=2, n=30)
+    series, _labels, events = toy_dataset(seed=2, n=30)
     return Dataset([Episode(s, events=e, name=f"ep{i}")
                     for i, (s, e) in enumerate(zip(series, events, strict=True))])
 
@@ -42,7 +43,7 @@ def report(ds, tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
     lines = []
     rep = build_report(ds, out, params=PARAMS, folds=3, table2=True,
-                       table2_fractions=(0.3, 0.7), progress=lines.append)
+                       table2_fractions=(0.4, 0.8), progress=lines.append)
     return rep, lines
 
 
@@ -67,14 +68,14 @@ def test_count_windows_equals_the_detectors_count(ds):
 
 def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_pruning_row(ds):
     lines = []
-    rows = pruning_comparison(ds, PARAMS, fractions=(0.3, 0.7), seed=1, progress=lines.append)
+    rows = pruning_comparison(ds, PARAMS, fractions=(0.4, 0.8), seed=1, progress=lines.append)
     assert [(r.train_fraction, r.pruning) for r in rows] == [
-        (f, m) for f in (0.3, 0.7) for m in ("none", "extrema", "cluster", "both")
+        (f, m) for f in (0.4, 0.8) for m in ("none", "extrema", "cluster", "both")
     ]
     skipped = [r for r in rows if r.result is None]
-    assert [(r.train_fraction, r.pruning) for r in skipped] == [(0.7, "none")]
+    assert [(r.train_fraction, r.pruning) for r in skipped] == [(0.8, "none")]
     assert "only with --full" in skipped[0].skipped
-    for frac in (0.3, 0.7):
+    for frac in (0.4, 0.8):
         train, _ = train_test_indices(ds.labels, frac, 1)
         ran = [r for r in rows if r.train_fraction == frac and r.result is not None]
         for r in ran:
@@ -92,7 +93,7 @@ def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_prun
     text = format_pruning_table(rows)
     assert "n/a (only with --full)" in text and "100%" in text
     assert len([ln for ln in lines if "Table II row" in ln]) == 2 * 7 + 1
-    full = pruning_comparison(ds, PARAMS, fractions=(0.7,), modes=("none",), full=True)
+    full = pruning_comparison(ds, PARAMS, fractions=(0.8,), modes=("none",), full=True)
     assert full[0].result is not None and full[0].share == 1.0
 
 
@@ -156,17 +157,23 @@ def test_report_accepts_a_sweep_for_fig6(ds, tmp_path):
            "points": [{"varied": {"d_max": d}, "average": {"precision": p, "recall": 1.0},
                        "mean_fit_seconds": 1.0} for d, p in ((0.3, 0.9), (0.5, 0.95))]}
     det = ShapeletEventDetector(**PARAMS).fit(ds.series, ds.labels)
-    rep = build_report(ds, tmp_path, params=PARAMS, folds=2, model=det, sweep=doc)
-    assert (tmp_path / "figures" / "sweep.png").is_file()
-    assert "Fig. 6" in rep.html.read_text(encoding="utf-8")
-    assert "Table II" not in rep.html.read_text(encoding="utf-8")
+    rep = build_report(ds, tmp_path, params=PARAMS, folds=2, model=det, sweep=doc,
+                       figures=("sweep", "shapelets"))
+    assert [p.name for p in rep.figures] == ["shapelets.png", "sweep.png"]
+    page = rep.html.read_text(encoding="utf-8")
+    assert "Fig. 6" in page and "Fig. 3" not in page
+    assert "Table II" not in page
+    with pytest.raises(ValueError, match="unknown figures"):
+        build_report(ds, tmp_path, cv=rep.cv, model=det, figures=("fig9",))
 
 
 def test_cli_report(ds, tmp_path, capsys):
     data = tmp_path / "db.csv"
     save_db_csv(ds, data)
+    model = tmp_path / "model.json"
+    ShapeletEventDetector(**PARAMS).fit(ds.series, ds.labels).save(model)
     out = tmp_path / "rep"
-    rc = main(["report", str(data), "--out", str(out), "--folds", "2",
+    rc = main(["report", str(data), "--out", str(out), "--folds", "2", "--model", str(model),
                "--sl-max", "20", "--n-lengths", "2", "--w-ext", "5"])
     captured = capsys.readouterr()
     assert rc == 0, captured.err
@@ -175,12 +182,11 @@ def test_cli_report(ds, tmp_path, capsys):
     assert "fold 2/2" in captured.err
     doc = json.loads((out / "results.json").read_text())
     assert doc["table1"]["params"]["sl_max"] == 20 and doc["table2"] == []
-    # the model of the report can be given instead of fitted
-    rc = main(["report", str(data), "--out", str(tmp_path / "rep2"), "--folds", "2",
-               "--sl-max", "20", "--n-lengths", "2", "--model", str(out / "model.json"), "-q"])
-    captured = capsys.readouterr()
-    assert rc == 0 and captured.err == ""
-    assert (tmp_path / "rep2" / "model.json").read_text() == (out / "model.json").read_text()
+    # the figures show the given model, not a new fit
+    assert ShapeletEventDetector.load(out / "model.json").shapelets_ == (
+        ShapeletEventDetector.load(model).shapelets_
+    )
+    assert "fitting the model" not in captured.err
 
 
 @pytest.mark.parametrize(

@@ -4,20 +4,20 @@ import json
 
 import numpy as np
 import pytest
-from toydata import toy_dataset
 
 from mtshapelets.cli.main import main
 from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.evaluation import cross_validate
 from mtshapelets.io.dbcsv import save_db_csv
 from mtshapelets.sweep import grid_points, parse_param, sweep
+from toydata import toy_dataset
 
 BASE = {"sl_max": 20, "n_lengths": 2, "w_ext": 5}
 
 
 @pytest.fixture(scope="module")
 def ds():
-    series, labels, events = toy_dataset(seed=1, n=24)
+    series, _labels, events = toy_dataset(seed=1, n=24)
     return Dataset([Episode(s, events=e) for s, e in zip(series, events, strict=True)])
 
 

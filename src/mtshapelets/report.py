@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "FIGURE_GROUPS",
     "PRUNING_ORDER",
     "PruningRow",
     "Report",
@@ -431,6 +432,7 @@ def _make_figures(
     sweep: Any,
     dpi: int,
     progress: _Progress,
+    groups: frozenset[str],
 ) -> list[_Figure]:
     from mtshapelets.plotting import plot_detection, plot_shapelets, plot_threshold
     from mtshapelets.plotting.shapelets import class_order
@@ -438,22 +440,25 @@ def _make_figures(
     figs: list[_Figure] = []
     names = dataset.dim_names
     rate = dataset.rate
-    p = fig_dir / "shapelets.png"
-    plot_shapelets(model, dim_names=names, rate=rate, path=p, dpi=dpi)
-    figs.append(
-        _Figure(
-            "shapelets",
-            "Learned shapelets (Fig. 5)",
-            "The shapelet of every class, fitted on all episodes; z-normalised values of the "
-            "channels it uses (x red, y green, z blue).",
-            p,
-            "shapelets",
+    if "shapelets" in groups:
+        p = fig_dir / "shapelets.png"
+        plot_shapelets(model, dim_names=names, rate=rate, path=p, dpi=dpi)
+        figs.append(
+            _Figure(
+                "shapelets",
+                "Learned shapelets (Fig. 5)",
+                "The shapelet of every class, fitted on all episodes; z-normalised values of "
+                "the channels it uses (x red, y green, z blue).",
+                p,
+                "shapelets",
+            )
         )
-    )
-    try:
-        from mtshapelets.plotting import plot_episode_gallery
-    except (ImportError, AttributeError):
-        plot_episode_gallery = None
+    plot_episode_gallery = None
+    if "episodes" in groups:
+        try:
+            from mtshapelets.plotting import plot_episode_gallery
+        except (ImportError, AttributeError):
+            plot_episode_gallery = None
     if plot_episode_gallery is not None:
         p = fig_dir / "episodes.png"
         try:
@@ -472,7 +477,7 @@ def _make_figures(
                 )
             )
     classes = class_order(list(model.classes_))
-    for c in classes:
+    for c in classes if "thresholds" in groups else ():
         p = fig_dir / f"threshold_{_slug(c)}.png"
         plot_threshold(model, dataset.series, dataset.labels, c, path=p, dpi=dpi)
         figs.append(
@@ -485,7 +490,7 @@ def _make_figures(
                 "thresholds",
             )
         )
-    for c in classes:
+    for c in classes if "detections" in groups else ():
         i = _pick_episode(dataset, c)
         if i is None or dataset[i].n_samples < model.shapelets_[c].length:
             continue
@@ -512,7 +517,7 @@ def _make_figures(
                 "detections",
             )
         )
-    if sweep is not None:
+    if sweep is not None and "sweep" in groups:
         from mtshapelets.plotting import plot_parameter_influence
 
         p = fig_dir / "sweep.png"
@@ -639,6 +644,9 @@ _GROUPS = (
     ("episodes", "Episodes of the data set"),
 )
 
+#: The figure groups of a report, in report order.
+FIGURE_GROUPS: tuple[str, ...] = tuple(g for g, _ in _GROUPS)
+
 
 def _render(
     out_dir: Path,
@@ -745,6 +753,7 @@ def build_report(
     table2_modes: Sequence[str] = PRUNING_ORDER,
     table2_note: str = "",
     sweep: Any = None,
+    figures: Sequence[str] | None = None,
     title: str = "mtshapelets report",
     intro: Sequence[str] = (),
     dpi: int = 110,
@@ -784,6 +793,10 @@ def build_report(
         A line printed under Table II.
     sweep : SweepResult or dict, optional
         A parameter sweep to plot as Fig. 6.
+    figures : sequence of str, optional
+        Which figures to draw, any of :data:`FIGURE_GROUPS` (``"shapelets"``,
+        ``"thresholds"``, ``"detections"``, ``"sweep"``, ``"episodes"``);
+        default all.
     title : str
         Title of the report.
     intro : sequence of str
@@ -819,6 +832,10 @@ def build_report(
     from mtshapelets.detector import ShapeletEventDetector
     from mtshapelets.evaluation import cross_validate
 
+    groups = frozenset(FIGURE_GROUPS if figures is None else figures)
+    unknown = sorted(groups - set(FIGURE_GROUPS))
+    if unknown:
+        raise ValueError(f"unknown figures {unknown}; choose from {list(FIGURE_GROUPS)}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     fig_dir = out / "figures"
@@ -861,7 +878,7 @@ def build_report(
     model.save(model_json)
 
     t0 = time.perf_counter()
-    figs = _make_figures(dataset, model, fig_dir, sweep, dpi, progress)
+    figs = _make_figures(dataset, model, fig_dir, sweep, dpi, progress, groups)
     seconds["figures"] = time.perf_counter() - t0
 
     model_params = {k: v for k, v in model.get_params().items() if k != "n_jobs"}

@@ -19,6 +19,7 @@ import ast
 import contextlib
 import csv
 import io
+import math
 import os
 import re
 import sys
@@ -239,10 +240,13 @@ def _parse_time_stamps(cell: str, where: str, n: int) -> list[list[int]]:
                 f"sample indices like {example}"
             )
         for j, v in enumerate(occ):
+            if isinstance(v, float) and math.isfinite(v) and v.is_integer():
+                v = int(v)  # 12.0: a whole number written by a float-minded tool
+                occ[j] = v
             if isinstance(v, bool) or not isinstance(v, int):
                 raise DataError(
                     f"{where}: time_stamps[{i}][{j}] is {_preview(repr(v))} "
-                    f"({type(v).__name__}); sample indices must be integers"
+                    f"({type(v).__name__}); sample indices must be whole numbers"
                 )
             if v < 0:
                 raise DataError(
@@ -299,7 +303,8 @@ def _parse_header(
 
 def _infer_rate(times: list[np.ndarray]) -> float:
     """Infer the sampling rate from the ``t`` column (see docs/decisions/io.md)."""
-    diffs = [np.diff(t) for t in times if t.size >= 2]
+    diffs = [d[d > 0] for d in (np.diff(t) for t in times if t.size >= 2)]
+    diffs = [d for d in diffs if d.size]
     if not diffs:
         return DEFAULT_RATE_HZ
     rounded = float(f"{1.0 / float(np.median(np.concatenate(diffs))):.{_RATE_DIGITS}g}")
@@ -360,8 +365,7 @@ def load_db_csv(
     DataError
         If the file is not a valid db.csv: the one-line message names the
         file, the row and the field.  Non-finite values (``nan``, ``inf``,
-        ``1e999``), non-numeric tokens, ragged columns, a ``t`` that is not
-        strictly increasing, episodes without samples, event indices that
+        ``1e999``), non-numeric tokens, ragged columns, episodes without samples, event indices that
         are not integers in ``0..n-1`` and files without episodes are all
         refused.  No cell is ever executed.
 
@@ -414,13 +418,6 @@ def load_db_csv(
                     "(all columns of an episode must have the same length)"
                 )
             columns.append(values)
-        steps = np.diff(t)
-        if (steps <= 0).any():
-            i = int(np.flatnonzero(steps <= 0)[0])
-            raise DataError(
-                f"{where}, field 't': time is not strictly increasing at sample {i + 1} "
-                f"(t[{i}] = {t[i]!r}, t[{i + 1}] = {t[i + 1]!r})"
-            )
         labels = _parse_labels(row[-2], f"{where}, field 'label'")
         stamps = _parse_time_stamps(row[-1], f"{where}, field 'time_stamps'", n)
         if len(labels) != len(stamps):
@@ -462,16 +459,10 @@ def _check_writable(dataset: Dataset) -> None:
                 f"dimension name {name!r} cannot be a db.csv column (it must be non-empty, "
                 f"without leading/trailing spaces and none of {', '.join(_RESERVED)})"
             )
-    for k, (ep, t) in enumerate(zip(dataset, dataset.times, strict=True)):
+    for k, ep in enumerate(dataset):
         label = ep.name or f"episode {k}"
         if ep.n_samples == 0:
             raise DataError(f"{label}: has no samples; db.csv cannot hold an empty episode")
-        if (np.diff(t) <= 0).any():
-            i = int(np.flatnonzero(np.diff(t) <= 0)[0])
-            raise DataError(
-                f"{label}: times are not strictly increasing at sample {i + 1}; "
-                "load_db_csv would refuse the file"
-            )
 
 
 def save_db_csv(dataset: Dataset, path: str | os.PathLike[str]) -> None:

@@ -182,6 +182,7 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
     a = r @ np.diag([1.0, aniso]) @ r.T
     p["a00"], p["a01"], p["a10"], p["a11"] = (float(v) for v in a.ravel())
     p["speed"] = _u(rng, sc.speed)
+    p["t_acc"] = float(rng.uniform(0.3, 0.6))
 
     spacing = _screw_spacing(full_kind, p["half_len"])
     need = {
@@ -193,6 +194,8 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
     if kind.startswith("slide"):
         need = 2 * p["half_len"] + EVENT_START_MARGIN + EVENT_END_MARGIN + sc.fixed_box_length[0]
     lo, hi = sc.wipe_length
+    if kind in ("force_inc", "force_dec"):
+        hi = lo + 0.45 * (hi - lo)  # short wipes: the force changes quickly
     lo = min(max(lo, need), hi)
     p["wipe_length"] = length = float(rng.uniform(lo, hi)) if hi > lo else lo
 
@@ -254,7 +257,7 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
         minimum_jerk(start, hover, rng.uniform(0.9, 1.4), "approach"),
         cruise(hover, down, rng.uniform(0.012, 0.025), 0.15, "descend"),
         hold(down, rng.uniform(0.0, 0.2), "dwell"),
-        cruise(down, end, p["speed"], rng.uniform(0.3, 0.6), "wipe"),
+        cruise(down, end, p["speed"], p["t_acc"], "wipe"),
         hold(end, rng.uniform(0.15, 0.6), "stop"),
         minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
         minimum_jerk(up, high, rng.uniform(1.0, 1.5), "lift"),
@@ -281,7 +284,7 @@ def _environment(
     screws = {k: np.zeros(0) for k in ("x", "dn", "k", "ride")}
     if kind == "movable_box":
         at = float(rng.uniform(0.06, length - 0.07))  # tool position at impact
-        phi = float(rng.uniform(-0.15, 0.15))
+        phi = float(rng.uniform(-0.06, 0.06))  # box face nearly square to the path
         env.update(
             box_on=1.0, box_x0=at + hl, box_k=float(rng.uniform(3000.0, 8000.0)),
             box_d=float(rng.uniform(10.0, 40.0)), box_cos=np.cos(phi), box_sin=np.sin(phi),
@@ -309,7 +312,7 @@ def _environment(
         env.update(
             wall_on=1.0, wall_side=side, wall_y=p["half_wid"] - _u(rng, sc.slide_overlap),
             wall_xs=xs, wall_xe=xs + blen, wall_k=float(rng.uniform(1.5e5, 4e5)),
-            wall_d=float(rng.uniform(200.0, 800.0)), wall_mu=float(rng.uniform(0.2, 0.5)),
+            wall_d=float(rng.uniform(200.0, 800.0)), wall_mu=float(rng.uniform(0.3, 0.6)),
             wall_h=float(rng.uniform(0.03, 0.05)),
         )  # fmt: skip
     return env, screws
@@ -344,14 +347,10 @@ def _label_steps(
         on = np.flatnonzero(fw >= 0.25 * plateau)
         ev[f"slide_{side}_start"] = [int(on[0])]
         ev[f"slide_{side}_end"] = [int(np.flatnonzero(fw >= 0.75 * plateau)[-1])]
-    elif kind in ("force_inc", "force_dec"):
-        sm = _smooth(normal, int(0.2 * rate))
-        a = onset + int(0.5 * rate)
-        n_a, n_b = sm[a], sm[stop]
-        frac = (sm[a:stop] - n_a) / (n_b - n_a)
-        # at the largest force once the change is under way: late in an
-        # increase, early in a decrease
-        ev[kind] = [a + _first(frac >= (0.9 if kind == "force_inc" else 0.1))]
+    elif kind == "force_inc":
+        ev[kind] = [stop]  # where the increase ends: the largest force
+    elif kind == "force_dec":
+        ev[kind] = [onset + round(0.5 * p["t_acc"] * rate)]  # where the decrease begins
     for lab, idx in ev.items():
         if any(i < 0 for i in idx):
             raise RuntimeError(f"simulator: event {lab} of a {kind} recording did not happen")
