@@ -4,11 +4,11 @@ import json
 
 import numpy as np
 import pytest
-from toydata import toy_dataset
 
 import mtshapelets as mts
 from mtshapelets._bank import SeriesBank
 from mtshapelets.errors import DataError, ModelError, NotFittedError
+from toydata import toy_dataset
 
 PARAMS = {"sl_max": 20, "n_lengths": 2, "w_ext": 8}
 
@@ -307,3 +307,18 @@ def test_model_equals_exhaustive_selection_without_gain_pruning(toy, fitted):
         assert s.dims == best[2]
         np.testing.assert_array_equal(s.values, best[1])
         assert s.delta == best[3]
+
+
+def test_fit_and_predict_accept_a_dataset(toy):
+    series, labels, events = toy
+    ds = mts.Dataset(
+        [mts.Episode(s, lab, ev) for s, lab, ev in zip(series, labels, events, strict=True)],
+        rate=50.0,
+    )
+    det = mts.ShapeletEventDetector(**PARAMS).fit(ds)
+    ref = mts.ShapeletEventDetector(**PARAMS).fit(series, labels)
+    assert det.shapelets_ == ref.shapelets_
+    assert det.rate_ == 50.0 and det.dim_names_ == ("x", "y", "z")
+    assert det.predict(ds) == ref.predict(series)
+    with pytest.raises(DataError, match="needs labels"):
+        mts.ShapeletEventDetector(**PARAMS).fit(series)

@@ -17,6 +17,7 @@ from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import threshold as _kt
 from mtshapelets._kernels import windows as _kw
 from mtshapelets.candidates import PRUNING, bank_extrema, class_candidates, cluster_sets
+from mtshapelets.dataset import Dataset
 from mtshapelets.detection import detect_shapelet, minima_order
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event, Shapelet
@@ -68,6 +69,8 @@ def _check_int(name: str, value: object, minimum: int) -> int:
 
 
 def _as_series_list(series_list: object, what: str = "series") -> list[np.ndarray]:
+    if isinstance(series_list, Dataset):
+        series_list = series_list.series
     if isinstance(series_list, np.ndarray) and series_list.ndim == 2:
         raise DataError(
             f"{what} must be a list of (n, D) arrays; got one array of {series_list.shape}"
@@ -241,7 +244,7 @@ class ShapeletEventDetector(ParamsMixin):
     def fit(
         self,
         series_list: Sequence[np.ndarray],
-        labels: Sequence[Iterable[str]],
+        labels: Sequence[Iterable[str]] | None = None,
         *,
         rate: float | None = None,
         dim_names: Sequence[str] | None = None,
@@ -251,10 +254,12 @@ class ShapeletEventDetector(ParamsMixin):
 
         Parameters
         ----------
-        series_list : sequence of arrays of shape (n_i, D)
-            Training episodes.
+        series_list : sequence of arrays of shape (n_i, D), or Dataset
+            Training episodes.  A :class:`~mtshapelets.Dataset` brings its
+            own labels, rate and dimension names.
         labels : sequence of iterables of str
-            The classes that occurred in each episode (no times needed).
+            The classes that occurred in each episode (no times needed);
+            optional only when ``series_list`` is a Dataset.
         rate : float, optional
             Sampling rate of the series in Hz; stored (``rate_``) so that
             tools can turn sample indices into seconds.
@@ -269,6 +274,14 @@ class ShapeletEventDetector(ParamsMixin):
         """
         t0 = time.perf_counter()
         self._validate_params()
+        if isinstance(series_list, Dataset):
+            ds = series_list
+            series_list = ds.series
+            labels = ds.labels if labels is None else labels
+            rate = ds.rate if rate is None else rate
+            dim_names = ds.dim_names if dim_names is None else dim_names
+        if labels is None:
+            raise DataError("fit needs labels: one set of class names per episode")
         series = _as_series_list(series_list)
         label_sets = [frozenset(_check_labels(lab, i)) for i, lab in enumerate(labels)]
         if len(series) != len(label_sets):
@@ -479,6 +492,8 @@ class ShapeletEventDetector(ParamsMixin):
         gets ``+inf`` in that column.
         """
         self._check_fitted()
+        if isinstance(series_list, Dataset):
+            series_list = series_list.series
         series = [self._check_input(s, f"series {i}") for i, s in enumerate(series_list)]
         out = np.empty((len(series), len(self.classes_)))
         if not series:

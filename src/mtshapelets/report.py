@@ -902,6 +902,8 @@ def build_report(
     results_json = out / "results.json"
     with atomic_open(results_json, "w", encoding="utf-8") as fh:
         fh.write(json.dumps(results, indent=1, allow_nan=False, default=_json_default) + "\n")
+    for p in (html_path, md_path, results_json, model_json):
+        publish(p)
     return Report(
         out_dir=out,
         html=html_path,
@@ -915,6 +917,11 @@ def build_report(
         model=model,
         seconds=seconds,
     )
+
+
+def publish(path: str | os.PathLike[str]) -> None:
+    """Make an output file readable by everyone (``atomic_open`` creates it as 0600)."""
+    os.chmod(path, 0o644)
 
 
 def _json_default(v: Any) -> Any:

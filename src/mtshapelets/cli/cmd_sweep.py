@@ -98,6 +98,9 @@ def run(args: argparse.Namespace) -> int:
     )
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "sweep.json", result.to_json_dict())
+    from mtshapelets.report import publish
+
+    publish(out / "sweep.json")
     plot = out / "sweep.png"
     from mtshapelets.plotting import plot_parameter_influence
 
