@@ -125,8 +125,9 @@ def leader_cluster(cands, d_max, sigma_min, metric="manhattan"):
         # BMD of equal-length shapelets (one offset), both z-normalised (Eq. 1)
         s = np.asarray(a).T
         t = np.asarray(b).T
-        return window_distance(s.tolist(), t.tolist(), 0, list(range(s.shape[1])), sigma_min,
-                               metric)
+        return window_distance(
+            s.tolist(), t.tolist(), 0, list(range(s.shape[1])), sigma_min, metric
+        )
 
     outs = list(range(len(cands)))
     centres = []

@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from conftest import random_series
 
 import mtshapelets as mts
 import naive
+from conftest import random_series
 from mtshapelets._bank import SeriesBank
 from mtshapelets.candidates import bank_extrema, class_candidates, extrema_indices, leader_cluster
 
@@ -83,7 +83,7 @@ def test_class_candidates_windows_centred_and_clipped(rng):
     e, s = cs.episodes[i], cs.starts[i]
     values = cs.values(bank)
     for xi in range(2):
-        np.testing.assert_allclose(values[i, xi], mts.znorm(series[e][s:s + 11, xi], 0.2))
+        np.testing.assert_allclose(values[i, xi], mts.znorm(series[e][s : s + 11, xi], 0.2))
 
 
 def test_no_pruning_gives_every_window(rng):
@@ -97,8 +97,12 @@ def test_no_pruning_gives_every_window(rng):
 def test_clustered_candidates_are_members(rng):
     series = [random_series(rng, 80, 2) for _ in range(4)]
     bank = SeriesBank(series, 0.2)
-    full = class_candidates(bank, np.arange(4), np.array([1]), 12, bank_extrema(bank, 5), None, False)
-    pruned = class_candidates(bank, np.arange(4), np.array([1]), 12, bank_extrema(bank, 5), 0.5, False)
+    full = class_candidates(
+        bank, np.arange(4), np.array([1]), 12, bank_extrema(bank, 5), None, False
+    )
+    pruned = class_candidates(
+        bank, np.arange(4), np.array([1]), 12, bank_extrema(bank, 5), 0.5, False
+    )
     assert 0 < len(pruned) < len(full) and pruned.n_before_clustering == len(full)
     members = set(zip(full.episodes.tolist(), full.starts.tolist(), strict=True))
     assert set(zip(pruned.episodes.tolist(), pruned.starts.tolist(), strict=True)) <= members

@@ -79,7 +79,8 @@ HOSTILE = {
     "empty file": "",
     "header only": HEADER,
     "random bytes": bytes(np.random.default_rng(0).integers(0, 256, 4000, dtype=np.uint8)),
-    "all too short": HEADER + "".join(
+    "all too short": HEADER
+    + "".join(
         f"[0.0, 0.04];[1.0, 2.0];[1.0, 2.0];[1.0, 2.0];{lab};{ts}\n"
         for lab, ts in (("['a']", "[[0]]"), ("[]", "[]"))
     ),
@@ -108,8 +109,14 @@ def test_missing_data_file(capsys, tmp_path):
 
 @pytest.mark.parametrize(
     "body",
-    ["", "{", '{"format": "mtshapelets-model"', "[]", '{"format": "mtshapelets-model", '
-     '"schema_version": 1}', "\x00\xff"],
+    [
+        "",
+        "{",
+        '{"format": "mtshapelets-model"',
+        "[]",
+        '{"format": "mtshapelets-model", "schema_version": 1}',
+        "\x00\xff",
+    ],
 )
 def test_malformed_or_truncated_model(capsys, tmp_path, data_csv, body):
     m = tmp_path / "model.json"
@@ -148,9 +155,12 @@ def test_bad_parameter_value(capsys, data_csv, tmp_path):
 def test_console_script_runs_without_traceback(tmp_path):
     bad = _csv(tmp_path, HOSTILE["code in a cell"])
     proc = subprocess.run(
-        [sys.executable, "-m", "mtshapelets", "fit", str(bad), "-o",
-         str(tmp_path / "m.json")],
-        capture_output=True, text=True, cwd=tmp_path, env={**os.environ}, timeout=120,
+        [sys.executable, "-m", "mtshapelets", "fit", str(bad), "-o", str(tmp_path / "m.json")],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={**os.environ},
+        timeout=120,
     )
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr

@@ -45,15 +45,24 @@ def test_sigma_min_estimated_from_empty_episodes_of_this_fit(toy, fitted):
     empty = [s for s, lab in zip(series, labels, strict=True) if not lab]
     length = fitted.lengths_[0]
     expected = max(
-        np.std(s[i : i + length, x]) for s in empty for x in range(3) for i in range(len(s) - length + 1)
+        np.std(s[i : i + length, x])
+        for s in empty
+        for x in range(3)
+        for i in range(len(s) - length + 1)
     )
     assert fitted.sigma_min_ == pytest.approx(expected, rel=1e-12)
     # a different training subset gives its own estimate (no leakage across folds)
     sub = mts.ShapeletEventDetector(**PARAMS).fit(series[1:], labels[1:])
     empty_sub = [s for s, lab in zip(series[1:], labels[1:], strict=True) if not lab]
     assert sub.sigma_min_ == pytest.approx(
-        max(np.std(s[i : i + length, x]) for s in empty_sub for x in range(3)
-            for i in range(len(s) - length + 1)), rel=1e-12)
+        max(
+            np.std(s[i : i + length, x])
+            for s in empty_sub
+            for x in range(3)
+            for i in range(len(s) - length + 1)
+        ),
+        rel=1e-12,
+    )
 
 
 def test_detect_finds_the_events(toy, fitted):
@@ -63,7 +72,9 @@ def test_detect_finds_the_events(toy, fitted):
         found = fitted.detect(s)
         for c, idx in ev.items():
             for e in idx:
-                if any(f.label == c and abs(f.index - e) < fitted.shapelets_[c].length for f in found):
+                if any(
+                    f.label == c and abs(f.index - e) < fitted.shapelets_[c].length for f in found
+                ):
                     hits += 1
                 else:
                     misses += 1
@@ -86,7 +97,9 @@ def test_predict_and_transform_agree(toy, fitted):
     assert feats.shape == (len(series), 3)
     pred = fitted.predict(series)
     for row, p in zip(feats, pred, strict=True):
-        assert p == {c for c, v in zip(fitted.classes_, row, strict=True) if v < fitted.shapelets_[c].delta}
+        assert p == {
+            c for c, v in zip(fitted.classes_, row, strict=True) if v < fitted.shapelets_[c].delta
+        }
     acc = np.mean([p == lab for p, lab in zip(pred, labels, strict=True)])
     assert acc > 0.9
     s = fitted.shapelets_["bump"]
@@ -126,8 +139,11 @@ def test_every_pruning_mode_learns(toy, pruning):
     assert set(det.shapelets_) == set().union(*labels)
     counts = {}
     for p in ("both", "extrema", "cluster", "none"):
-        counts[p] = mts.ShapeletEventDetector(sl_max=14, n_lengths=1, w_ext=8, pruning=p).fit(
-            series, labels).n_candidates_
+        counts[p] = (
+            mts.ShapeletEventDetector(sl_max=14, n_lengths=1, w_ext=8, pruning=p)
+            .fit(series, labels)
+            .n_candidates_
+        )
     assert counts["both"] <= counts["extrema"] < counts["none"]
     assert counts["cluster"] < counts["none"]
     assert counts["none"] == det.n_windows_
@@ -190,9 +206,18 @@ def test_errors_name_the_problem(toy):
 
 @pytest.mark.parametrize(
     ("param", "value"),
-    [("sl_max", 0), ("n_lengths", 1.5), ("d_max", -1), ("sigma_min", -0.1), ("w_ext", 0),
-     ("pruning", "all"), ("metric", "cosine"), ("minima_window", 0), ("tie_density", "x"),
-     ("n_jobs", 0)],
+    [
+        ("sl_max", 0),
+        ("n_lengths", 1.5),
+        ("d_max", -1),
+        ("sigma_min", -0.1),
+        ("w_ext", 0),
+        ("pruning", "all"),
+        ("metric", "cosine"),
+        ("minima_window", 0),
+        ("tie_density", "x"),
+        ("n_jobs", 0),
+    ],
 )
 def test_bad_hyperparameters(toy, param, value):
     series, labels, _ = toy
@@ -202,8 +227,12 @@ def test_bad_hyperparameters(toy, param, value):
 
 def test_not_fitted():
     det = mts.ShapeletEventDetector()
-    for call in (lambda: det.detect(np.zeros((10, 3))), lambda: det.predict([np.zeros((10, 3))]),
-                 lambda: det.transform([np.zeros((10, 3))]), lambda: det.save("x.json")):
+    for call in (
+        lambda: det.detect(np.zeros((10, 3))),
+        lambda: det.predict([np.zeros((10, 3))]),
+        lambda: det.transform([np.zeros((10, 3))]),
+        lambda: det.save("x.json"),
+    ):
         with pytest.raises(NotFittedError, match="not fitted"):
             call()
 
@@ -255,9 +284,15 @@ def test_malformed_models_are_rejected(tmp_path, fitted):
         "bad param": json.dumps({**good, "params": {**good["params"], "pruning": "all"}}),
         "unknown param": json.dumps({**good, "params": {**good["params"], "evil": 1}}),
         "no classes": json.dumps({**good, "classes": {}}),
-        "bad dims": json.dumps({**good, "classes": {"a": {**good["classes"]["bump"], "dims": [7]}}}),
-        "bad values": json.dumps({**good, "classes": {"a": {**good["classes"]["bump"], "values": [[1]]}}}),
-        "string value": json.dumps({**good, "classes": {"a": {**good["classes"]["bump"], "delta": "x"}}}),
+        "bad dims": json.dumps(
+            {**good, "classes": {"a": {**good["classes"]["bump"], "dims": [7]}}}
+        ),
+        "bad values": json.dumps(
+            {**good, "classes": {"a": {**good["classes"]["bump"], "values": [[1]]}}}
+        ),
+        "string value": json.dumps(
+            {**good, "classes": {"a": {**good["classes"]["bump"], "delta": "x"}}}
+        ),
         "missing sigma": json.dumps({k: v for k, v in good.items() if k != "sigma_min"}),
         "deep": "[" * 100000 + "]" * 100000,
     }
@@ -294,7 +329,9 @@ def test_model_equals_exhaustive_selection_without_gain_pruning(toy, fitted):
         best = None
         for di, dims in enumerate(dimension_subsets(3)):
             for li, length in enumerate(fitted.lengths_):
-                cs = class_candidates(bank, np.flatnonzero(y), np.array(dims), length, ex, None, False)
+                cs = class_candidates(
+                    bank, np.flatnonzero(y), np.array(dims), length, ex, None, False
+                )
                 cs = cluster_sets(bank, [cs], 0.5, False)[0]
                 vals = cs.values(bank)
                 d = bank.bmd(vals, np.array(dims), False)

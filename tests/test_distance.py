@@ -4,10 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from conftest import random_series
 
 import mtshapelets as mts
 import naive
+from conftest import random_series
 
 
 def test_znorm_divides_when_std_reaches_sigma_min():
@@ -82,7 +82,9 @@ def test_bmd_matrix_matches_naive(rng, metric):
         length = int(rng.integers(1, 12))
         k = int(rng.integers(1, d + 1))
         dims = tuple(sorted(rng.choice(d, size=k, replace=False).tolist()))
-        shapelets = np.stack([random_series(rng, length, k) for _ in range(int(rng.integers(1, 11)))])
+        shapelets = np.stack(
+            [random_series(rng, length, k) for _ in range(int(rng.integers(1, 11)))]
+        )
         sigma_min = float(rng.uniform(0.0, 1.5))
         fast = mts.bmd_matrix(shapelets, series, dims=dims, sigma_min=sigma_min, metric=metric)
         slow = naive.bmd_matrix(shapelets, series, dims, sigma_min, metric)
