@@ -74,9 +74,7 @@ class SeriesBank:
             return np.empty((0, len(self)))
         mean, inv = self.stats(int(q.shape[2]))
         qp = pad_block(q)
-        out = _kd.bmd_bank(
-            qp, dims, self.data, mean, inv, self.offsets, self.lengths, euclid
-        )
+        out = _kd.bmd_bank(qp, dims, self.data, mean, inv, self.offsets, self.lengths, euclid)
         return out[:n_cand]
 
     def profile(self, q: np.ndarray, dims: np.ndarray, e: int, euclid: bool) -> np.ndarray:

@@ -297,9 +297,7 @@ class ShapeletEventDetector(ParamsMixin):
         if rate is not None and not (np.isfinite(float(rate)) and float(rate) > 0):
             raise ValueError(f"rate must be a positive number of Hz, got {rate!r}")
         if dim_names is not None and len(tuple(dim_names)) != n_dims:
-            raise ValueError(
-                f"dim_names has {len(tuple(dim_names))} names for {n_dims} dimensions"
-            )
+            raise ValueError(f"dim_names has {len(tuple(dim_names))} names for {n_dims} dimensions")
         classes = tuple(sorted(set().union(*label_sets)))
         if not classes:
             raise DataError("no episode has a label: nothing to learn")

@@ -180,8 +180,9 @@ def model_from_dict(data: Any, cls=None, where: str = "model"):
             dims=dims_t,
             delta=_num(_get(spec, "delta", w), f"{w}: delta"),
             info_gain=_num(_get(spec, "info_gain", w), f"{w}: info_gain"),
-            density=_num(_get(spec, "density", w), f"{w}: density", finite=False,
-                         allow_inf_str=True),
+            density=_num(
+                _get(spec, "density", w), f"{w}: density", finite=False, allow_inf_str=True
+            ),
             provenance=provenance,
         )
     det.classes_ = tuple(sorted(shapelets))

@@ -571,9 +571,7 @@ def _md_table_to_html(text: str) -> str:
         out.append("</tr></thead><tbody>")
         for r in body:
             out.append("<tr>")
-            out.extend(
-                f'<td class="{x}">{html.escape(c)}</td>' for c, x in zip(r, a, strict=False)
-            )
+            out.extend(f'<td class="{x}">{html.escape(c)}</td>' for c, x in zip(r, a, strict=False))
             out.append("</tr>")
         out.append("</tbody></table>")
         rows.clear()
@@ -584,8 +582,9 @@ def _md_table_to_html(text: str) -> str:
         if s.startswith("|") and s.endswith("|"):
             cells = split(s)
             if rows and not align and all(re.fullmatch(r":?-+:?", c) for c in cells):
-                align.extend("r" if c.endswith(":") and not c.startswith(":") else "l"
-                             for c in cells)
+                align.extend(
+                    "r" if c.endswith(":") and not c.startswith(":") else "l" for c in cells
+                )
                 continue
             rows.append(cells)
         else:
@@ -710,8 +709,9 @@ def _render(
                 f"(sigma_min {model.sigma_min_:.4g}); {params}. Saved as `model.json`."
             )
             md.extend([line, ""])
-            ht.append(f"<p>{html.escape(line).replace('`model.json`', '<code>model.json</code>')}"
-                      "</p>")
+            ht.append(
+                f"<p>{html.escape(line).replace('`model.json`', '<code>model.json</code>')}</p>"
+            )
         if len(members) > 1:
             ht.append('<div class="grid">')
         for f in members:
@@ -854,8 +854,10 @@ def build_report(
     rows: list[PruningRow] = []
     if table2:
         t0 = time.perf_counter()
-        t2p = dict(table2_params) if table2_params is not None else (
-            dict(user_params) if params is not None else dict(TABLE2_PARAMS)
+        t2p = (
+            dict(table2_params)
+            if table2_params is not None
+            else (dict(user_params) if params is not None else dict(TABLE2_PARAMS))
         )
         rows = pruning_comparison(
             dataset,

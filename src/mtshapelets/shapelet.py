@@ -53,9 +53,7 @@ class Shapelet:
             raise ValueError(f"shapelet values must have shape (l, k), got {values.shape}")
         dims = tuple(int(d) for d in self.dims)
         if len(dims) != values.shape[1]:
-            raise ValueError(
-                f"shapelet has {values.shape[1]} columns but {len(dims)} dims {dims}"
-            )
+            raise ValueError(f"shapelet has {values.shape[1]} columns but {len(dims)} dims {dims}")
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "dims", dims)
         object.__setattr__(self, "delta", float(self.delta))

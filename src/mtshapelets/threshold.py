@@ -10,8 +10,11 @@ from mtshapelets._kernels import threshold as _kt
 
 __all__ = ["Threshold", "information_gain", "train_threshold"]
 
-_KINDS = {_kt.KIND_KDE: "kde", _kt.KIND_NO_CROSSING: "no-crossing",
-          _kt.KIND_DEGENERATE: "degenerate"}
+_KINDS = {
+    _kt.KIND_KDE: "kde",
+    _kt.KIND_NO_CROSSING: "no-crossing",
+    _kt.KIND_DEGENERATE: "degenerate",
+}
 
 
 @dataclass(frozen=True)
@@ -64,8 +67,7 @@ def train_threshold(distances, contains, *, tie_density: str = "positive") -> Th
     if tie_density not in ("positive", "negative"):
         raise ValueError(f"tie_density must be 'positive' or 'negative', got {tie_density!r}")
     delta, gain, logd, kind = _kt.train_one(d, y, tie_density == "negative")
-    return Threshold(float(delta), float(gain), float(np.exp(logd)), float(logd),
-                     _KINDS[int(kind)])
+    return Threshold(float(delta), float(gain), float(np.exp(logd)), float(logd), _KINDS[int(kind)])
 
 
 def information_gain(distances, contains, delta: float) -> float:
@@ -79,5 +81,6 @@ def information_gain(distances, contains, delta: float) -> float:
     d = np.asarray(distances, dtype=np.float64)
     y = np.asarray(contains, dtype=bool)
     left = d < delta
-    return float(_kt.info_gain(float(y[left].sum()), float(left.sum()), float(y.sum()),
-                               float(d.shape[0])))
+    return float(
+        _kt.info_gain(float(y[left].sum()), float(left.sum()), float(y.sum()), float(d.shape[0]))
+    )

@@ -32,15 +32,23 @@ def run(args: argparse.Namespace) -> int:
     for i, series in enumerate(ds.series):
         events = det.detect(series)
         rows = [
-            {"label": e.label, "index": e.index, "time_s": e.index / ds.rate,
-             "distance": e.distance}
+            {
+                "label": e.label,
+                "index": e.index,
+                "time_s": e.index / ds.rate,
+                "distance": e.distance,
+            }
             for e in events
         ]
         out.append({"episode": i, "n_samples": int(series.shape[0]), "events": rows})
         for r in rows:
-            print(f"episode {i:4d}  {r['label']:20s} index {r['index']:5d}  "
-                  f"t {r['time_s']:8.2f} s  distance {r['distance']:.4f}")
+            print(
+                f"episode {i:4d}  {r['label']:20s} index {r['index']:5d}  "
+                f"t {r['time_s']:8.2f} s  distance {r['distance']:.4f}"
+            )
     if args.json:
-        write_json(args.json, {"model": str(args.model), "data": str(args.data),
-                               "rate": ds.rate, "episodes": out})
+        write_json(
+            args.json,
+            {"model": str(args.model), "data": str(args.data), "rate": ds.rate, "episodes": out},
+        )
     return 0

@@ -14,8 +14,13 @@ HELP = "learn one shapelet per event class from a db.csv file and save the model
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the options of ``fit``."""
     parser.add_argument("data", metavar="DATA", help="training data (db.csv format)")
-    parser.add_argument("-o", "--output", required=True, metavar="MODEL.json",
-                        help="where to write the fitted model")
+    parser.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="MODEL.json",
+        help="where to write the fitted model",
+    )
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     add_learning_arguments(parser)
 
@@ -35,8 +40,10 @@ def run(args: argparse.Namespace) -> int:
     for c in det.classes_:
         s = det.shapelets_[c]
         dims = ",".join(ds.dim_names[d] for d in s.dims)
-        print(f"{c:20s} length {s.length:3d}  dims {dims:8s} delta {s.delta:.4f}  "
-              f"IG {s.info_gain:.4f}")
+        print(
+            f"{c:20s} length {s.length:3d}  dims {dims:8s} delta {s.delta:.4f}  "
+            f"IG {s.info_gain:.4f}"
+        )
     for c in det.unlearned_classes_:
         print(f"{c:20s} not learned (its episodes are shorter than every candidate length)")
     sys.stderr.write(
