@@ -153,7 +153,7 @@ def run(
         for p in RUN_ORDER:
             if only_rows is not None and (f, p) not in only_rows:
                 continue
-            if (f, p) == (0.9, "none") and not (full or quick):
+            if (f, p) == (0.9, "none") and not (full or quick or only_rows):
                 continue
             wanted.append((f, p))
     results: dict[tuple[float, str], Any] = {}

@@ -109,6 +109,23 @@ def _compare_cv(previous: dict[str, Any] | None, cv: dict[str, Any]) -> dict[str
                status="changed")
 
 
+def _table2_row(text: str) -> tuple[float, str]:
+    """Parse ``F:PRUNING`` (``0.9:extrema``) for ``--rows``."""
+    from benchmarks.bench_table2 import FRACTIONS, PAPER_ORDER
+
+    f, _, p = text.partition(":")
+    try:
+        frac = float(f)
+    except ValueError:
+        frac = float("nan")
+    if frac not in FRACTIONS or p not in PAPER_ORDER:
+        raise argparse.ArgumentTypeError(
+            f"expected FRACTION:PRUNING with FRACTION in {FRACTIONS} and PRUNING in "
+            f"{PAPER_ORDER}, got {text!r}"
+        )
+    return frac, p
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m benchmarks.run", description=__doc__.splitlines()[0]
@@ -127,6 +144,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--mem-limit-mb", type=float, default=_common.DEFAULT_MEM_LIMIT_MB,
                         metavar="MB", help="kill an isolated case whose RSS passes this, "
                         "default %(default)g MB")
+    parser.add_argument("--rows", nargs="+", metavar="F:PRUNING", type=_table2_row,
+                        help="Table II: run only these rows, e.g. 0.9:extrema 0.1:none "
+                        "(a listed 90 %% no-pruning row runs without --full)")
     parser.add_argument("--output", metavar="PATH",
                         help="results file (default benchmarks/results.json; "
                         "with --quick a temporary file)")
@@ -158,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
         log(f"data: {data.source} {data.n_episodes} episodes ({data.path})")
 
     kw = {"data": data, "full": args.full, "timeout": args.row_timeout,
-          "mem_limit_mb": args.mem_limit_mb}
+          "mem_limit_mb": args.mem_limit_mb, "only_rows": args.rows}
     rows: list[dict[str, str]] = []
     figures: dict[str, Any] = {}
     for name in names:
@@ -184,14 +204,14 @@ def main(argv: list[str] | None = None) -> int:
         from benchmarks.bench_fit import profile_fit
 
         log("profiling one 90 % fit")
-        print(profile_fit(data))
+        print(profile_fit(data, _common.learning_params(args.quick)))
 
     end = _common.machine_info()
     machine["load_average_end"] = end["load_average"]
     machine["threading_layer"] = end["threading_layer"]  # known once a kernel ran
     doc = {
         "machine": machine,
-        "args": {"full": args.full, "quick": args.quick, "only": names,
+        "args": {"full": args.full, "quick": args.quick, "only": names, "rows": args.rows,
                  "row_timeout_s": args.row_timeout, "mem_limit_mb": args.mem_limit_mb},
         "data": None if data is None else data.to_dict(),
         "elapsed_s": time.perf_counter() - t_start,

@@ -118,3 +118,21 @@ def test_windowed_log_kde_matches_scipy_far_and_near():
             assert log_kde_sorted(x, data, h) == pytest.approx(log_kde(x, data, h), rel=1e-12)
             if x < 5:
                 assert log_kde(x, data, h) == pytest.approx(ref.logpdf(x)[0], rel=1e-9)
+
+
+def test_gain_upper_bound_bounds_every_completion():
+    """The optimistic gain is >= the best split gain of any completed data set."""
+    from mtshapelets._kernels.threshold import gain_upper_bound
+
+    rng = np.random.default_rng(3)
+    for _ in range(400):
+        n, m = int(rng.integers(1, 10)), int(rng.integers(0, 6))
+        d = rng.integers(0, 5, n + m).astype(float)
+        y = rng.random(n + m) < rng.random()
+        if rng.random() < 0.2:
+            d[rng.integers(0, n + m)] = np.inf
+        full = max(naive.info_gain(d, y, t) for t in [*np.unique(d), np.inf])
+        ub = gain_upper_bound(d[:n], y[:n], float(y[n:].sum()), float((~y[n:]).sum()))
+        assert full <= ub + 1e-12
+        if m == 0:
+            assert ub == pytest.approx(full, abs=1e-12)  # nothing unknown: exact

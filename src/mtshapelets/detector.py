@@ -27,6 +27,10 @@ __all__ = ["ShapeletEventDetector", "candidate_lengths", "dimension_subsets"]
 #: candidates per call of the BMD kernel: bounds memory whatever the pruning.
 _CHUNK = 4096
 
+#: from this many training series on, BMDs are computed on a probe third first
+#: and completed only for candidates that can still win (see ``_features``).
+_PROBE_MIN = 30
+
 _THRESHOLD_KINDS = {
     _kt.KIND_KDE: "kde",
     _kt.KIND_NO_CROSSING: "no-crossing",
@@ -315,6 +319,16 @@ class ShapeletEventDetector(ParamsMixin):
 
         with numba_threads(self.n_jobs):
             bank = SeriesBank(series, sigma_min)
+            probe = None
+            if len(series) >= _PROBE_MIN:
+                idx = np.arange(0, len(series), 3)
+                rest = np.setdiff1d(np.arange(len(series)), idx)
+                probe = (
+                    idx,
+                    rest,
+                    SeriesBank([series[i] for i in idx], sigma_min),
+                    SeriesBank([series[i] for i in rest], sigma_min),
+                )
             y = {c: np.array([c in lab for lab in label_sets]) for c in classes}
             positives = {c: np.flatnonzero(y[c]) for c in classes}
             extrema = bank_extrema(bank, int(self.w_ext)) if use_extrema else None
@@ -342,7 +356,7 @@ class ShapeletEventDetector(ParamsMixin):
                         )
                         sets = dict(zip(sets, clustered, strict=True))
                     n_candidates += sum(len(cs) for cs in sets.values())
-                    self._score(bank, sets, y, dims_t, di, li, euclid, dens_neg, best)
+                    self._score(bank, sets, y, dims_t, di, li, euclid, dens_neg, best, probe)
                     if progress is not None:
                         progress(
                             f"step {step}/{steps}: dims {dims_t} length {length}, "
@@ -389,7 +403,7 @@ class ShapeletEventDetector(ParamsMixin):
             )
         return float(value)
 
-    def _score(self, bank, sets, y, dims_t, di, li, euclid, dens_neg, best) -> None:
+    def _score(self, bank, sets, y, dims_t, di, li, euclid, dens_neg, best, probe) -> None:
         """Alg. 2 + Alg. 3 for the candidates of one (dims, length), all classes at once.
 
         Candidates of every class are scored in chunks of at most ``_CHUNK``
@@ -411,9 +425,10 @@ class ShapeletEventDetector(ParamsMixin):
             stop = min(start + _CHUNK, owner.shape[0])
             pos = bank.offsets[eps[start:stop]] + starts[start:stop]
             q = _kw.gather_znorm(bank.data, mean, inv, dims, pos, length)
-            dmat = bank.bmd(q, dims, euclid)
+            dmat = self._features(bank, q, dims, euclid, owner[start:stop], order, y, best, probe)
             for k, c in enumerate(order):
                 rows = np.flatnonzero(owner[start:stop] == k)
+                rows = rows[~np.isnan(dmat[rows, 0])]  # NaN: pruned on the probe set
                 if rows.shape[0] == 0:
                     continue
                 # candidates whose best split cannot reach the gain already
@@ -450,6 +465,41 @@ class ShapeletEventDetector(ParamsMixin):
                     },
                 )
                 best[c] = _Best(g, e, rank, shp)
+
+    @staticmethod
+    def _features(bank, q, dims, euclid, owner, order, y, best, probe) -> np.ndarray:
+        """Alg. 2: BMD ``(C, N)`` of the candidates ``q`` to every training series.
+
+        With enough series the BMDs are first computed on a probe third of
+        them; a candidate whose gain bound over every possible placement of
+        the remaining series (:func:`~mtshapelets._kernels.threshold.gain_upper_bound`)
+        stays below the gain its class already reached cannot win, and its row
+        is left NaN instead of being completed.  Exact: the model is the same.
+        """
+        if probe is None or not best:
+            return bank.bmd(q, dims, euclid)
+        idx, rest, bank_probe, bank_rest = probe
+        d1 = bank_probe.bmd(q, dims, euclid)
+        need = np.ones(q.shape[0], dtype=bool)
+        for k, c in enumerate(order):
+            if c not in best:
+                continue
+            rows = np.flatnonzero(owner == k)
+            if rows.shape[0] == 0:
+                continue
+            yr = y[c][rest]
+            ub = _kt.gain_upper_bounds(
+                np.ascontiguousarray(d1[rows]), y[c][idx], float(yr.sum()), float((~yr).sum())
+            )
+            need[rows[ub < best[c].ig]] = False
+        dmat = np.full((q.shape[0], len(bank)), np.nan)
+        dmat[:, idx] = d1
+        if need.any():
+            keep = np.flatnonzero(need)
+            d2 = bank_rest.bmd(np.ascontiguousarray(q[keep]), dims, euclid)
+            dmat[np.ix_(keep, rest)] = d2
+        dmat[~need] = np.nan
+        return dmat
 
     # -------------------------------------------------------------- inference
     def _check_input(self, series: object, where: str = "series") -> np.ndarray:

@@ -151,8 +151,9 @@ def count_windows(series: Sequence[np.ndarray], labels: Sequence[Any], params: M
     --------
     >>> import numpy as np
     >>> series = [np.zeros((20, 2)), np.zeros((30, 2))]
-    >>> count_windows(series, [{"a"}, set()], {"sl_max": 10, "n_lengths": 2})  # 3 subsets
-    63
+    >>> # lengths 5 and 10 in the positive episode: 16 + 11 windows, 3 dimension subsets
+    >>> count_windows(series, [{"a"}, set()], {"sl_max": 10, "n_lengths": 2})
+    81
     """
     from mtshapelets.detector import ShapeletEventDetector, candidate_lengths
 
@@ -295,10 +296,13 @@ def pruning_comparison(
     >>> ds = Dataset([episode(i) for i in range(20)], dim_names=("x", "z"))
     >>> rows = pruning_comparison(ds, {"sl_max": 12, "n_lengths": 1, "w_ext": 5,
     ...                                "sigma_min": 0.1}, fractions=(0.5,))
-    >>> [(r.pruning, r.windows, r.share <= 1.0) for r in rows]  # doctest: +NORMALIZE_WHITESPACE
-    [('none', 1470, True), ('extrema', 1470, True), ('cluster', 1470, True),
-     ('both', 1470, True)]
-    >>> rows[0].candidates == rows[0].windows  # no pruning: every window
+    >>> [r.pruning for r in rows]
+    ['none', 'extrema', 'cluster', 'both']
+    >>> rows[0].candidates == rows[0].windows  # no pruning: every window is a candidate
+    True
+    >>> all(r.windows == rows[0].windows for r in rows)  # one split for all rows
+    True
+    >>> bool(rows[3].candidates < rows[0].candidates)
     True
     """
     from mtshapelets.evaluation import cross_validate

@@ -404,3 +404,54 @@ def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floo
         dens[i] = e
         kind[i] = k
     return delta, gain, dens, kind
+
+
+@njit(**NJIT_FLAGS)
+def gain_upper_bound(d: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: float) -> float:
+    """Largest information gain any threshold could reach once more series are known.
+
+    ``d``/``y`` are the distances and labels known so far; ``pos_rest`` and
+    ``neg_rest`` series (positive and negative) are still to come, anywhere.
+    The gain of a split is convex in its left-hand counts (the conditional
+    entropy is a sum of perspectives of the concave binary entropy), so over
+    every placement of the unknown series it peaks at a corner: all unknown
+    positives on one side, all unknown negatives on one side.  Maximising
+    over the known splits and the four corners bounds the gain of every
+    threshold on the full data (Ye & Keogh's optimistic gain, made exact).
+    """
+    n = d.shape[0]
+    order = np.argsort(d, kind="mergesort")
+    pos_known = 0.0
+    for i in range(n):
+        if y[i]:
+            pos_known += 1.0
+    pos_all = pos_known + pos_rest
+    n_all = n + pos_rest + neg_rest
+    best = 0.0
+    pl = 0.0
+    nl = 0.0
+    for k in range(n + 1):
+        # split k: the k smallest known distances on the left
+        if k == n or k == 0 or d[order[k]] != d[order[k - 1]]:
+            for a in (0.0, pos_rest):
+                for b in (0.0, neg_rest):
+                    g = info_gain(pl + a, pl + nl + a + b, pos_all, n_all)
+                    if g > best:
+                        best = g
+        if k < n:
+            if y[order[k]]:
+                pl += 1.0
+            else:
+                nl += 1.0
+    return best
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
+def gain_upper_bounds(
+    dmat: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: float
+) -> np.ndarray:
+    """:func:`gain_upper_bound` for every row of ``dmat``."""
+    out = np.empty(dmat.shape[0])
+    for i in prange(dmat.shape[0]):
+        out[i] = gain_upper_bound(dmat[i], y, pos_rest, neg_rest)
+    return out

@@ -43,6 +43,9 @@ EVENT_START_MARGIN = 0.05
 EVENT_END_MARGIN = 0.04
 #: Margin (s) between a cut and the nearest event of a split recording.
 CUT_MARGIN = 1.0
+#: Margin (s) between a cut and the start or end of a slide: the lateral
+#: force takes a while to build up and to go away.
+SLIDE_CUT_MARGIN = 1.6
 
 
 @dataclass
@@ -152,6 +155,14 @@ def _screw_spacing(kind: str, half_len: float) -> float:
     return spacing + (0.05 if kind == "screw_2_split" else 0.0)
 
 
+def _min_box_length(kind: str, sc: Scenario, speed: float) -> float:
+    """Shortest fixed box (m): a slide that is cut must leave room for the cut."""
+    lo = sc.fixed_box_length[0]
+    if kind.endswith("_split"):
+        lo = max(lo, (2 * SLIDE_CUT_MARGIN + 0.6) * speed)
+    return min(lo, sc.fixed_box_length[1])
+
+
 def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str, float]:
     """Every scalar parameter of one recording (SI units)."""
     full_kind, kind = kind, base_kind(kind)
@@ -192,14 +203,20 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
         "movable_box": 0.06 + 0.07,
     }.get(kind, 0.0)
     if kind.startswith("slide"):
-        need = 2 * p["half_len"] + EVENT_START_MARGIN + EVENT_END_MARGIN + sc.fixed_box_length[0]
+        need = (
+            2 * p["half_len"]
+            + EVENT_START_MARGIN
+            + EVENT_END_MARGIN
+            + _min_box_length(full_kind, sc, p["speed"])
+        )
     lo, hi = sc.wipe_length
     if kind in ("force_inc", "force_dec"):
         hi = lo + 0.45 * (hi - lo)  # short wipes: the force changes quickly
     lo = min(max(lo, need), hi)
     p["wipe_length"] = length = float(rng.uniform(lo, hi)) if hi > lo else lo
 
-    # forces: draw until the predicted peak contact force stays under MAX_FORCE
+    # forces: draw until the predicted sustained contact force stays under
+    # MAX_FORCE (brief peaks of an impact or a catch may go above it)
     for _ in range(200):
         n0 = _u(rng, sc.normal_force)
         mu_k = _u(rng, sc.friction)
@@ -211,14 +228,13 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
         fx_peak = max(mu_s * n0, mu_k * n_peak)
         box_m = _u(rng, sc.box_mass)
         box_mu = _u(rng, sc.box_friction)
-        box_mus = box_mu * float(rng.uniform(1.3, 1.8))
+        box_mus = box_mu * float(rng.uniform(1.5, 2.2))
         if kind == "movable_box":
-            fx_peak = mu_k * n0 + 1.3 * box_mus * box_m * GRAVITY
+            fx_peak = mu_k * n0 + box_mu * box_m * GRAVITY
         if kind.startswith("screw"):
-            n_peak += 2.0
-            fx_peak += 3.0
+            n_peak += 1.5
         if kind.startswith("slide"):
-            fx_peak += 2.0
+            fx_peak += 1.0
         if np.hypot(n_peak, fx_peak) <= MAX_FORCE:
             break
     p.update(n0=n0, mu_k=mu_k, mu_s=mu_s, force_change=dn)
@@ -255,7 +271,7 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
     return [
         hold(start, rng.uniform(0.2, 0.9), "idle"),
         minimum_jerk(start, hover, rng.uniform(0.9, 1.4), "approach"),
-        cruise(hover, down, rng.uniform(0.012, 0.025), 0.15, "descend"),
+        cruise(hover, down, rng.uniform(0.02, 0.04), 0.15, "descend"),
         hold(down, rng.uniform(0.0, 0.2), "dwell"),
         cruise(down, end, p["speed"], p["t_acc"], "wipe"),
         hold(end, rng.uniform(0.15, 0.6), "stop"),
@@ -271,14 +287,14 @@ def _environment(
 ) -> tuple[dict[str, float], dict[str, np.ndarray]]:
     """Kind-specific objects: movable box, screws, fixed box beside the path."""
     spacing = _screw_spacing(kind, p["half_len"])
-    kind = base_kind(kind)
+    full_kind, kind = kind, base_kind(kind)
     length = p["wipe_length"]
     hl = p["half_len"]
     env = {
         "box_on": 0.0, "box_x0": 1e3, "box_k": 0.0, "box_d": 0.0, "box_cos": 1.0, "box_sin": 0.0,
         "wall_on": 0.0, "wall_side": 1.0, "wall_y": 1.0, "wall_xs": 0.0, "wall_xe": 0.0,
         "wall_k": 0.0, "wall_d": 0.0, "wall_mu": 0.0,
-        "screw_r": 0.005, "screw_exit": 0.005, "screw_rho": 0.3, "screw_trel": 0.03,
+        "screw_r": 0.005, "screw_exit": 0.015, "screw_rho": 0.15, "screw_trel": 0.03,
         "box_h": 0.0, "wall_h": 0.0,
     }  # fmt: skip
     screws = {k: np.zeros(0) for k in ("x", "dn", "k", "ride")}
@@ -295,24 +311,28 @@ def _environment(
         slack = length - EVENT_START_MARGIN - EVENT_END_MARGIN - (k - 1) * spacing
         at = EVENT_START_MARGIN + np.sort(rng.uniform(0, slack, k)) + spacing * np.arange(k)
         h = rng.uniform(sc.screw_height[0], sc.screw_height[1], k)
-        ride = h * rng.uniform(1.2, 2.5, k)
-        catch = h * rng.uniform(300.0, 600.0, k) * (1 + 0.15 * p["n0"])
+        ride = h * rng.uniform(1.5, 2.5, k)
+        # peak of the catch (N): a few newtons, more on higher heads and under more load
+        catch = rng.uniform(2.0, 4.0, k) * np.sqrt(h / 0.0035) * (1 + 0.1 * p["n0"])
         screws = {
             "x": at + hl + env["screw_r"] - ride,
-            "dn": p["ks"] * rng.uniform(0.25, 0.5, k) * h,
+            "dn": p["ks"] * rng.uniform(0.15, 0.35, k) * h,
             "k": catch / ride,
             "ride": ride,
         }
-        env["screw_rho"] = float(rng.uniform(0.2, 0.4))
+        env["screw_rho"] = float(rng.uniform(0.1, 0.2))
+        env["screw_exit"] = float(rng.uniform(0.01, 0.02))
     elif kind.startswith("slide"):
         side = 1.0 if kind.startswith("slide_left") else -1.0
         room = length - 2 * hl - EVENT_START_MARGIN - EVENT_END_MARGIN
-        blen = min(_u(rng, sc.fixed_box_length), room)
+        blen = min(
+            max(_u(rng, sc.fixed_box_length), _min_box_length(full_kind, sc, p["speed"])), room
+        )
         xs = EVENT_START_MARGIN + hl + float(rng.uniform(0.0, max(room - blen, 0.0)))
         env.update(
             wall_on=1.0, wall_side=side, wall_y=p["half_wid"] - _u(rng, sc.slide_overlap),
-            wall_xs=xs, wall_xe=xs + blen, wall_k=float(rng.uniform(1.5e5, 4e5)),
-            wall_d=float(rng.uniform(200.0, 800.0)), wall_mu=float(rng.uniform(0.3, 0.6)),
+            wall_xs=xs, wall_xe=xs + blen, wall_k=float(rng.uniform(4e4, 1e5)),
+            wall_d=float(rng.uniform(20.0, 100.0)), wall_mu=float(rng.uniform(0.15, 0.35)),
             wall_h=float(rng.uniform(0.03, 0.05)),
         )  # fmt: skip
     return env, screws
@@ -369,7 +389,8 @@ def _cut(
 
     A slide is cut between its start and end, two screws between them, any
     other recording somewhere in the wipe; never closer than ``CUT_MARGIN``
-    to an event or to the motion onset and stop.
+    to an event or to the motion onset and stop, and twice that to a slow
+    change of the normal force (a piece keeps enough of the ramp to show it).
     """
     if not (kind.endswith("_split") or kind.endswith("_truncated")):
         return None
@@ -378,15 +399,17 @@ def _cut(
     lo, hi = round(ph.starts["wipe"] * rate) + m, round(ph.starts["stop"] * rate) - m
     if base.startswith("slide"):
         side = "left" if base.startswith("slide_left") else "right"
-        lo = events[f"slide_{side}_start"][0] + m
-        hi = events[f"slide_{side}_end"][0] - m
+        ms = round(SLIDE_CUT_MARGIN * rate)
+        lo = events[f"slide_{side}_start"][0] + ms
+        hi = events[f"slide_{side}_end"][0] - ms
     elif base == "screw_2":
         lo, hi = events["fixed_screw"][0] + m, events["fixed_screw"][1] - m
     allowed = np.zeros(n, dtype=bool)
     allowed[max(lo, 1) : max(min(hi + 1, n - 1), 1)] = True
-    for idx in events.values():
+    for lab, idx in events.items():
+        mm = 2 * m if lab in ("force_inc", "force_dec") else m
         for i in idx:
-            allowed[max(0, i - m) : i + m + 1] = False
+            allowed[max(0, i - mm) : i + mm + 1] = False
     choices = np.flatnonzero(allowed)
     if choices.size == 0:
         raise RuntimeError(f"simulator: no room to cut a {kind} recording")

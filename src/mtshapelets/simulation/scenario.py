@@ -131,16 +131,16 @@ class Scenario:
         Sponge footprint (m).
     sponge_stiffness : (float, float), default (800, 2500)
         Compression stiffness of the sponge (N/m).
-    box_mass : (float, float), default (0.3, 1.2)
+    box_mass : (float, float), default (0.5, 1.2)
         Mass of the movable box (kg).
     box_friction : (float, float), default (0.3, 0.6)
         Kinetic friction coefficient box/table.
     screw_height : (float, float), default (0.002, 0.005)
         Height of a screw head above the table (m).
-    fixed_box_length : (float, float), default (0.06, 0.20)
+    fixed_box_length : (float, float), default (0.08, 0.20)
         Length of the fixed box along the path (m); clipped so the slide
         fits in the wipe.
-    slide_overlap : (float, float), default (0.001, 0.004)
+    slide_overlap : (float, float), default (0.002, 0.005)
         How far the sponge's nominal footprint reaches into the fixed box (m).
     noise : float, default 1.0
         Multiplier of every sensor imperfection (white noise, bias, drift,
@@ -186,11 +186,11 @@ class Scenario:
     sponge_length: Range = (0.09, 0.12)
     sponge_width: Range = (0.05, 0.07)
     sponge_stiffness: Range = (800.0, 2500.0)
-    box_mass: Range = (0.3, 1.2)
+    box_mass: Range = (0.5, 1.2)
     box_friction: Range = (0.3, 0.6)
     screw_height: Range = (0.002, 0.005)
-    fixed_box_length: Range = (0.06, 0.20)
-    slide_overlap: Range = (0.001, 0.004)
+    fixed_box_length: Range = (0.08, 0.20)
+    slide_overlap: Range = (0.002, 0.005)
     noise: float = 1.0
     sensor_noise: float = 0.25
     bias: float = 0.15
