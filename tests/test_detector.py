@@ -359,3 +359,15 @@ def test_fit_and_predict_accept_a_dataset(toy):
     assert det.predict(ds) == ref.predict(series)
     with pytest.raises(DataError, match="needs labels"):
         mts.ShapeletEventDetector(**PARAMS).fit(series)
+
+
+def test_bank_subset_shares_statistics(rng):
+    series = [rng.normal(size=(int(rng.integers(20, 60)), 3)) for _ in range(7)]
+    bank = SeriesBank(series, 0.4)
+    idx = np.array([1, 4, 6])
+    sub = bank.subset(idx)
+    direct = SeriesBank([series[i] for i in idx], 0.4)
+    np.testing.assert_array_equal(sub.data, direct.data)
+    for length in (5, 17):
+        for a, b in zip(sub.stats(length), direct.stats(length), strict=True):
+            np.testing.assert_array_equal(a, b)

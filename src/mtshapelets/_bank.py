@@ -52,6 +52,31 @@ class SeriesBank:
         self.n_dims = d
         self.sigma_min = float(sigma_min)
         self._stats: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._parent: tuple[SeriesBank, np.ndarray] | None = None
+
+    def subset(self, indices: np.ndarray) -> SeriesBank:
+        """Return a bank of the series at ``indices`` that reuses this bank's statistics."""
+        idx = np.asarray(indices, dtype=np.int64)
+        sub = SeriesBank(
+            [
+                self.data[:, o : o + n].T
+                for o, n in zip(self.offsets[idx], self.lengths[idx], strict=True)
+            ],
+            self.sigma_min,
+        )
+        sub._parent = (self, idx)
+        return sub
+
+    def _columns(self, arr: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(
+            np.concatenate(
+                [
+                    arr[:, o : o + n]
+                    for o, n in zip(self.offsets[idx], self.lengths[idx], strict=True)
+                ],
+                axis=1,
+            )
+        )
 
     def __len__(self) -> int:
         return int(self.lengths.shape[0])
@@ -59,6 +84,11 @@ class SeriesBank:
     def stats(self, length: int) -> tuple[np.ndarray, np.ndarray]:
         """``(mean, inv)`` of every window of ``length`` (cached)."""
         got = self._stats.get(length)
+        if got is None and self._parent is not None:
+            parent, idx = self._parent
+            mean, inv = parent.stats(length)
+            got = (parent._columns(mean, idx), parent._columns(inv, idx))
+            self._stats[length] = got
         if got is None:
             # a single series (detection) is not worth waking the thread pool
             stats = _ks.bank_stats_serial if len(self) == 1 else _ks.bank_stats

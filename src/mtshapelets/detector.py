@@ -326,8 +326,8 @@ class ShapeletEventDetector(ParamsMixin):
                 probe = (
                     idx,
                     rest,
-                    SeriesBank([series[i] for i in idx], sigma_min),
-                    SeriesBank([series[i] for i in rest], sigma_min),
+                    bank.subset(idx),
+                    bank.subset(rest),
                 )
             y = {c: np.array([c in lab for lab in label_sets]) for c in classes}
             positives = {c: np.flatnonzero(y[c]) for c in classes}

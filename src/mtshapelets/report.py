@@ -555,6 +555,11 @@ figcaption{font-size:.88em;color:#555}
 """
 
 
+def _inline(text: str) -> str:
+    """Escape ``text`` for HTML, turning Markdown `code` spans into ``<code>``."""
+    return re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(text))
+
+
 def _md_table_to_html(text: str) -> str:
     """Turn the Markdown tables of ``format_table`` (and note lines) into HTML."""
     out: list[str] = []
@@ -594,7 +599,7 @@ def _md_table_to_html(text: str) -> str:
         else:
             flush()
             if s:
-                out.append(f'<p class="note">{html.escape(s)}</p>')
+                out.append(f'<p class="note">{_inline(s)}</p>')
     flush()
     return "\n".join(out)
 
@@ -677,7 +682,7 @@ def _render(
     meta = f"Generated {stamp} by mtshapelets {__version__}."
     for line in [*intro, meta]:
         md += [line, ""]
-        ht.append(f"<p>{html.escape(line)}</p>")
+        ht.append(f"<p>{_inline(line)}</p>")
 
     def section(name: str) -> None:
         md.extend([f"## {name}", ""])
@@ -698,7 +703,7 @@ def _render(
         table(format_pruning_table(table2_rows, "markdown"))
         if table2_note:
             md.extend([table2_note, ""])
-            ht.append(f'<p class="note">{html.escape(table2_note)}</p>')
+            ht.append(f'<p class="note">{_inline(table2_note)}</p>')
 
     params = ", ".join(f"{k}={v}" for k, v in model_params.items())
     for group, heading in _GROUPS:
@@ -714,7 +719,7 @@ def _render(
             )
             md.extend([line, ""])
             ht.append(
-                f"<p>{html.escape(line).replace('`model.json`', '<code>model.json</code>')}</p>"
+                f"<p>{_inline(line)}</p>"
             )
         if len(members) > 1:
             ht.append('<div class="grid">')
