@@ -68,17 +68,30 @@ def test_demo_prints_table1_and_writes_a_self_contained_report(small_demo, tmp_p
         pytest.skip("chromium is not installed: rendering not checked")
     shot = tmp_path / "shot.png"
     subprocess.run(
-        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-         "--window-size=1280,2000", f"--screenshot={shot}", (out / "index.html").as_uri()],
-        capture_output=True, timeout=120, check=True,
+        [
+            chromium,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--window-size=1280,2000",
+            f"--screenshot={shot}",
+            (out / "index.html").as_uri(),
+        ],
+        capture_output=True,
+        timeout=120,
+        check=True,
     )
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_demo_leaves_out_table2_when_the_data_set_is_too_small(monkeypatch, tmp_path, capsys):
     real = simulation.simulate_wiping
-    monkeypatch.setattr(simulation, "simulate_wiping",
-                        lambda n_episodes, seed, **kw: real(n_episodes, seed, mix=MIX, **kw))
+    monkeypatch.setattr(
+        simulation,
+        "simulate_wiping",
+        lambda n_episodes, seed, **kw: real(n_episodes, seed, mix=MIX, **kw),
+    )
     monkeypatch.setattr(cmd_demo, "TABLE1_PARAMS", SMALL)
     out = tmp_path / "d"
     rc = main(["demo", "--out", str(out), "--episodes", "16", "--folds", "2", "--quiet"])

@@ -198,32 +198,51 @@ _HAVE_BAGS = (
 )
 
 
-@pytest.mark.skipif(not _HAVE_BAGS, reason="rosbags or mtshapelets.preprocessing missing")
-def test_bag_input(model, tmp_path, capsys):
-    from rosbags.rosbag2 import Writer
+def _write_bag(fmt, bag, fine, bag_rate):
+    """Write ``fine`` as WrenchStamped messages in a ROS 2 (sqlite3/MCAP) or ROS 1 bag."""
     from rosbags.typesys import Stores, get_typestore
 
-    path, det, series = model
-    store = get_typestore(Stores.ROS2_HUMBLE)
-    types = store.types
     wrench_t = "geometry_msgs/msg/WrenchStamped"
-    bag = tmp_path / "rec"
-    bag_rate = 100.0
-    # the recording at 4x the model's rate (sample-and-hold), as a sensor gives it
-    fine = np.repeat(series, 4, axis=0)
-    with Writer(bag, version=9) as w:
+    if fmt == "ros1":
+        from rosbags.rosbag1 import Writer
+
+        store = get_typestore(Stores.ROS1_NOETIC)
+        writer = Writer(bag)
+        serialize = store.serialize_ros1
+    else:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        store = get_typestore(Stores.ROS2_HUMBLE)
+        plugin = StoragePlugin.SQLITE3 if fmt == "ros2-sqlite3" else StoragePlugin.MCAP
+        writer = Writer(bag, version=9, storage_plugin=plugin)
+        serialize = store.serialize_cdr
+    types = store.types
+    time_t = "builtin_interfaces/msg/Time"
+    header_kw = {"seq": 0} if fmt == "ros1" else {}
+    with writer as w:
         conn = w.add_connection("/ft", wrench_t, typestore=store)
         for k, f in enumerate(fine):
             ns = 1_700_000_000 * 10**9 + round(k * 1e9 / bag_rate)
-            stamp = types["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+            stamp = types[time_t](sec=ns // 10**9, nanosec=ns % 10**9)
             vec = types["geometry_msgs/msg/Vector3"]
             msg = types[wrench_t](
-                header=types["std_msgs/msg/Header"](stamp=stamp, frame_id="ft"),
+                header=types["std_msgs/msg/Header"](**header_kw, stamp=stamp, frame_id="ft"),
                 wrench=types["geometry_msgs/msg/Wrench"](
                     force=vec(x=f[0], y=f[1], z=f[2]), torque=vec(x=0.0, y=0.0, z=0.0)
                 ),
             )
-            w.write(conn, ns, store.serialize_cdr(msg, wrench_t))
+            w.write(conn, ns, serialize(msg, wrench_t))
+
+
+@pytest.mark.skipif(not _HAVE_BAGS, reason="rosbags or mtshapelets.preprocessing missing")
+@pytest.mark.parametrize("fmt", ["ros2-sqlite3", "ros2-mcap", "ros1"])
+def test_bag_input(model, tmp_path, capsys, fmt):
+    path, det, series = model
+    bag = tmp_path / ("rec.bag" if fmt == "ros1" else "rec")
+    bag_rate = 100.0
+    # the recording at 4x the model's rate (sample-and-hold), as a sensor gives it
+    fine = np.repeat(series, 4, axis=0)
+    _write_bag(fmt, bag, fine, bag_rate)
     expected_series = mts.resample(fine, bag_rate, RATE)
     rc = main(["stream", str(path), "--bag", str(bag), "--topic", "/ft"])
     cap = capsys.readouterr()

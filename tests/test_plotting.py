@@ -113,8 +113,15 @@ def test_detection_figure_marks_exactly_what_detect_finds(toy, tmp_path):
             if label not in ep.events:
                 continue
             path = tmp_path / f"d_{i}_{label}.png"
-            fig = plot_detection(det, ep.series, label, events=ep.events,
-                                 dim_names=ds.dim_names, rate=ds.rate, path=path)
+            fig = plot_detection(
+                det,
+                ep.series,
+                label,
+                events=ep.events,
+                dim_names=ds.dim_names,
+                rate=ds.rate,
+                path=path,
+            )
             data = fig.mts_data
             expect = [e.index for e in det.detect(ep.series) if e.label == label]
             assert data["indices"] == expect
@@ -195,8 +202,12 @@ SWEEP_DOC = {
     "design": "grid",
     "split": {"folds": 3, "seed": 0},
     "points": [
-        {"varied": {"d_max": d, "pruning": p}, "average": {"precision": pr, "recall": rc},
-         "mean_fit_seconds": t, "fit_seconds": [t]}
+        {
+            "varied": {"d_max": d, "pruning": p},
+            "average": {"precision": pr, "recall": rc},
+            "mean_fit_seconds": t,
+            "fit_seconds": [t],
+        }
         for (d, p, pr, rc, t) in [
             (0.3, "both", 0.9, 1.0, 2.0),
             (0.3, "cluster", 0.8, 0.9, 4.0),
@@ -250,7 +261,9 @@ print("ok")
 
     with tempfile.TemporaryDirectory() as d:
         out = subprocess.run(
-            [sys.executable, "-c", code, f"{d}/f.png"], capture_output=True, text=True,
+            [sys.executable, "-c", code, f"{d}/f.png"],
+            capture_output=True,
+            text=True,
             timeout=120,
         )
     assert out.returncode == 0, out.stderr

@@ -34,16 +34,27 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 @pytest.fixture(scope="module")
 def ds():
     series, _labels, events = toy_dataset(seed=2, n=30)
-    return Dataset([Episode(s, events=e, name=f"ep{i}")
-                    for i, (s, e) in enumerate(zip(series, events, strict=True))])
+    return Dataset(
+        [
+            Episode(s, events=e, name=f"ep{i}")
+            for i, (s, e) in enumerate(zip(series, events, strict=True))
+        ]
+    )
 
 
 @pytest.fixture(scope="module")
 def report(ds, tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
     lines = []
-    rep = build_report(ds, out, params=PARAMS, folds=3, table2=True,
-                       table2_fractions=(0.4, 0.8), progress=lines.append)
+    rep = build_report(
+        ds,
+        out,
+        params=PARAMS,
+        folds=3,
+        table2=True,
+        table2_fractions=(0.4, 0.8),
+        progress=lines.append,
+    )
     return rep, lines
 
 
@@ -100,8 +111,13 @@ def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_prun
 def test_report_files_and_self_contained_html(report):
     rep, lines = report
     out = rep.out_dir
-    assert {p.name for p in out.iterdir()} >= {"index.html", "report.md", "results.json",
-                                               "model.json", "figures"}
+    assert {p.name for p in out.iterdir()} >= {
+        "index.html",
+        "report.md",
+        "results.json",
+        "model.json",
+        "figures",
+    }
     page = rep.html.read_text(encoding="utf-8")
     imgs = re.findall(r"<img\b[^>]*>", page)
     assert len(imgs) == len(rep.figures) >= 1 + 2 * len(rep.model.classes_)
@@ -153,12 +169,23 @@ def test_report_figures_show_the_model_fitted_on_all_episodes(ds, report):
 
 
 def test_report_accepts_a_sweep_for_fig6(ds, tmp_path):
-    doc = {"grid": {"d_max": [0.3, 0.5]}, "design": "one-at-a-time", "split": {"folds": 2},
-           "points": [{"varied": {"d_max": d}, "average": {"precision": p, "recall": 1.0},
-                       "mean_fit_seconds": 1.0} for d, p in ((0.3, 0.9), (0.5, 0.95))]}
+    doc = {
+        "grid": {"d_max": [0.3, 0.5]},
+        "design": "one-at-a-time",
+        "split": {"folds": 2},
+        "points": [
+            {
+                "varied": {"d_max": d},
+                "average": {"precision": p, "recall": 1.0},
+                "mean_fit_seconds": 1.0,
+            }
+            for d, p in ((0.3, 0.9), (0.5, 0.95))
+        ],
+    }
     det = ShapeletEventDetector(**PARAMS).fit(ds.series, ds.labels)
-    rep = build_report(ds, tmp_path, params=PARAMS, folds=2, model=det, sweep=doc,
-                       figures=("sweep", "shapelets"))
+    rep = build_report(
+        ds, tmp_path, params=PARAMS, folds=2, model=det, sweep=doc, figures=("sweep", "shapelets")
+    )
     assert [p.name for p in rep.figures] == ["shapelets.png", "sweep.png"]
     page = rep.html.read_text(encoding="utf-8")
     assert "Fig. 6" in page and "Fig. 3" not in page
@@ -173,8 +200,24 @@ def test_cli_report(ds, tmp_path, capsys):
     model = tmp_path / "model.json"
     ShapeletEventDetector(**PARAMS).fit(ds.series, ds.labels).save(model)
     out = tmp_path / "rep"
-    rc = main(["report", str(data), "--out", str(out), "--folds", "2", "--model", str(model),
-               "--sl-max", "20", "--n-lengths", "2", "--w-ext", "5"])
+    rc = main(
+        [
+            "report",
+            str(data),
+            "--out",
+            str(out),
+            "--folds",
+            "2",
+            "--model",
+            str(model),
+            "--sl-max",
+            "20",
+            "--n-lengths",
+            "2",
+            "--w-ext",
+            "5",
+        ]
+    )
     captured = capsys.readouterr()
     assert rc == 0, captured.err
     assert (out / "index.html").is_file() and (out / "report.md").is_file()
@@ -215,21 +258,25 @@ _PROBE = (
 def test_html_renders_in_headless_chromium_with_every_image_loaded(report, tmp_path):
     rep, _ = report
     probe = tmp_path / "probe.html"
-    probe.write_text(rep.html.read_text(encoding="utf-8").replace("</body>", _PROBE),
-                     encoding="utf-8")
+    probe.write_text(
+        rep.html.read_text(encoding="utf-8").replace("</body>", _PROBE), encoding="utf-8"
+    )
     flags = ["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
     dom = subprocess.run(
         [CHROMIUM, *flags, "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     m = re.search(r'data-images="(\d+)/(\d+)"', dom.stdout)
     assert m, dom.stderr[-2000:]
     assert int(m.group(1)) == len(rep.figures) == int(m.group(2))
     shot = tmp_path / "shot.png"
     subprocess.run(
-        [CHROMIUM, *flags, "--window-size=1280,2400", f"--screenshot={shot}",
-         rep.html.as_uri()],
-        capture_output=True, timeout=120, check=True,
+        [CHROMIUM, *flags, "--window-size=1280,2400", f"--screenshot={shot}", rep.html.as_uri()],
+        capture_output=True,
+        timeout=120,
+        check=True,
     )
     from matplotlib.image import imread
 

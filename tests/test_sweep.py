@@ -68,7 +68,11 @@ def test_grid_points_product_and_one_at_a_time():
     assert len(pts) == 6 and pts[0] == {"d_max": 0.3, "w_ext": 5}
     assert pts[1] == {"d_max": 0.3, "w_ext": 9}  # first parameter varies slowest
     assert grid_points(g, "one-at-a-time") == [
-        {"d_max": 0.3}, {"d_max": 0.5}, {"w_ext": 5}, {"w_ext": 9}, {"w_ext": 13}
+        {"d_max": 0.3},
+        {"d_max": 0.5},
+        {"w_ext": 5},
+        {"w_ext": 9},
+        {"w_ext": 13},
     ]
     with pytest.raises(ValueError, match="no values"):
         grid_points({"d_max": []})
@@ -99,9 +103,15 @@ def test_one_at_a_time_computes_the_shared_base_point_once(ds):
         calls.append(params)
         return ShapeletEventDetector(**params)
 
-    res = sweep(ds, {"w_ext": [5, 9], "n_lengths": [2, 3]},
-                base_params=BASE, design="one-at-a-time", folds=2, n_workers=1,
-                detector_factory=factory)
+    res = sweep(
+        ds,
+        {"w_ext": [5, 9], "n_lengths": [2, 3]},
+        base_params=BASE,
+        design="one-at-a-time",
+        folds=2,
+        n_workers=1,
+        detector_factory=factory,
+    )
     # points: w_ext=5 (== base), w_ext=9, n_lengths=2 (== base), n_lengths=3
     assert len(res.points) == 4
     assert res.points[0].result is res.points[2].result
@@ -121,11 +131,13 @@ def test_dask_local_cluster_gives_results_identical_to_the_default_backend(ds):
     grid = {"d_max": [0.3, 0.6]}
     lines = []
     default = sweep(ds, grid, base_params=BASE, folds=2)
-    dask = sweep(ds, grid, base_params=BASE, folds=2, backend="dask", n_workers=2,
-                 progress=lines.append)
+    dask = sweep(
+        ds, grid, base_params=BASE, folds=2, backend="dask", n_workers=2, progress=lines.append
+    )
     assert dask.backend == "dask" and default.backend == "loky"
     assert without_timings(default.to_json_dict()) == without_timings(dask.to_json_dict())
     assert len([ln for ln in lines if ln.startswith("task ")]) == 4
+    assert len([ln for ln in lines if ln.startswith("point ")]) == 2
     assert "on dask" in lines[0]
 
 
@@ -144,9 +156,28 @@ def test_cli_sweep_writes_json_and_plot(ds, tmp_path, capsys):
     data = tmp_path / "db.csv"
     save_db_csv(ds, data)
     out = tmp_path / "out"
-    rc = main(["sweep", str(data), "--param", "d_max=0.3,0.6", "--param", "w_ext=5,9",
-               "--design", "one-at-a-time", "--folds", "2", "--workers", "1",
-               "--sl-max", "20", "--n-lengths", "2", "--out", str(out)])
+    rc = main(
+        [
+            "sweep",
+            str(data),
+            "--param",
+            "d_max=0.3,0.6",
+            "--param",
+            "w_ext=5,9",
+            "--design",
+            "one-at-a-time",
+            "--folds",
+            "2",
+            "--workers",
+            "1",
+            "--sl-max",
+            "20",
+            "--n-lengths",
+            "2",
+            "--out",
+            str(out),
+        ]
+    )
     captured = capsys.readouterr()
     assert rc == 0, captured.err
     doc = json.loads((out / "sweep.json").read_text())
@@ -158,8 +189,25 @@ def test_cli_sweep_writes_json_and_plot(ds, tmp_path, capsys):
     assert "task 8/8" in captured.err  # progress on stderr
     assert captured.out.splitlines()[0].split()[:2] == ["d_max", "w_ext"]
     # --quiet: nothing on stderr
-    rc = main(["sweep", str(data), "--param", "d_max=0.5", "--folds", "2", "--workers", "1",
-               "--sl-max", "20", "--n-lengths", "2", "--out", str(out), "--quiet"])
+    rc = main(
+        [
+            "sweep",
+            str(data),
+            "--param",
+            "d_max=0.5",
+            "--folds",
+            "2",
+            "--workers",
+            "1",
+            "--sl-max",
+            "20",
+            "--n-lengths",
+            "2",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     assert rc == 0 and capsys.readouterr().err == ""
 
 

@@ -718,9 +718,7 @@ def _render(
                 f"(sigma_min {model.sigma_min_:.4g}); {params}. Saved as `model.json`."
             )
             md.extend([line, ""])
-            ht.append(
-                f"<p>{_inline(line)}</p>"
-            )
+            ht.append(f"<p>{_inline(line)}</p>")
         if len(members) > 1:
             ht.append('<div class="grid">')
         for f in members:

@@ -430,16 +430,29 @@ def sweep(
             f"{len(tasks)} tasks on {backend}"
         )
     outputs: dict[int, tuple[FoldResult, dict[str, Any]]] = {}
+    done = [0] * len(settings)
     for task_id, fold, used in _run_tasks(tasks, backend, n_workers, scheduler, dataset):
         outputs[task_id] = (fold, used)
-        if progress is not None:
-            s, f = divmod(task_id, n_folds)
-            ev = fold.evaluation.average
+        s, f = divmod(task_id, n_folds)
+        done[s] += 1
+        if progress is None:
+            continue
+        what = _describe(_varied_of(settings[s], base))
+        ev = fold.evaluation.average
+        progress(
+            f"task {len(outputs)}/{len(tasks)}: {what} fold {f + 1}/{n_folds}: "
+            f"fit {fold.fit_seconds:.2f} s, {fold.n_candidates} candidates, "
+            f"avg prec {_num(ev['precision'])} recall {_num(ev['recall'])}"
+        )
+        if done[s] == n_folds:
+            folds_s = [outputs[s * n_folds + k][0] for k in range(n_folds)]
+            from mtshapelets.evaluation.metrics import EvaluationResult
+
+            avg = EvaluationResult.sum([x.evaluation for x in folds_s]).average
             progress(
-                f"task {len(outputs)}/{len(tasks)}: {_describe(_varied_of(settings[s], base))} "
-                f"fold {f + 1}/{n_folds}: fit {fold.fit_seconds:.2f} s, "
-                f"{fold.n_candidates} candidates, avg prec {_num(ev['precision'])} "
-                f"recall {_num(ev['recall'])}"
+                f"point {what} done ({sum(d == n_folds for d in done)}/{len(settings)}): "
+                f"avg prec {_num(avg['precision'])} recall {_num(avg['recall'])}, "
+                f"fit {np.mean([x.fit_seconds for x in folds_s]):.2f} s per fold"
             )
     results: list[CrossValidationResult] = []
     for s in range(len(settings)):

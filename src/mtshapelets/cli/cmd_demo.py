@@ -37,18 +37,41 @@ TABLE2_CHOICES = {
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the options of ``demo``."""
-    parser.add_argument("--out", default="demo-output", metavar="DIR",
-                        help="output directory of the report (default demo-output)")
-    parser.add_argument("--episodes", type=positive_int, default=460, metavar="N",
-                        help="episodes to simulate (default 460, the paper's data set size)")
-    parser.add_argument("--seed", type=seed_arg, default=0, metavar="S",
-                        help="seed of the simulation and the splits (default 0)")
-    parser.add_argument("--folds", type=folds_arg, default=10, metavar="K",
-                        help="folds of the cross-validation (default 10)")
-    parser.add_argument("--table2", choices=tuple(TABLE2_CHOICES), default="quick",
-                        help="Table II: quick (default: 10%% split, the two clustering rows), "
-                        "all (the seven rows that finish; the no-clustering rows take "
-                        "minutes to hours), full (all eight), off")
+    parser.add_argument(
+        "--out",
+        default="demo-output",
+        metavar="DIR",
+        help="output directory of the report (default demo-output)",
+    )
+    parser.add_argument(
+        "--episodes",
+        type=positive_int,
+        default=460,
+        metavar="N",
+        help="episodes to simulate (default 460, the paper's data set size)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=seed_arg,
+        default=0,
+        metavar="S",
+        help="seed of the simulation and the splits (default 0)",
+    )
+    parser.add_argument(
+        "--folds",
+        type=folds_arg,
+        default=10,
+        metavar="K",
+        help="folds of the cross-validation (default 10)",
+    )
+    parser.add_argument(
+        "--table2",
+        choices=tuple(TABLE2_CHOICES),
+        default="quick",
+        help="Table II: quick (default: 10%% split, the two clustering rows), "
+        "all (the seven rows that finish; the no-clustering rows take "
+        "minutes to hours), full (all eight), off",
+    )
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
 
 
@@ -74,11 +97,12 @@ def run(args: argparse.Namespace) -> int:
     dataset = simulate_wiping(n_episodes=args.episodes, seed=args.seed, progress=sim_progress)
     t_sim = time.perf_counter() - t_start
     if progress:
-        progress(f"{len(dataset)} episodes, {dataset.duration_s / 60:.1f} min, classes "
-                 f"{', '.join(dataset.classes)}")
+        progress(
+            f"{len(dataset)} episodes, {dataset.duration_s / 60:.1f} min, classes "
+            f"{', '.join(dataset.classes)}"
+        )
         progress(f"Table I: {args.folds}-fold cross-validation with the paper's parameters")
-    cv = cross_validate(dataset, TABLE1_PARAMS, folds=args.folds, seed=args.seed,
-                        progress=progress)
+    cv = cross_validate(dataset, TABLE1_PARAMS, folds=args.folds, seed=args.seed, progress=progress)
     sys.stdout.write(cv.table() + "\n")
     sys.stdout.flush()
     choice = TABLE2_CHOICES[args.table2]

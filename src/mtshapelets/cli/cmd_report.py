@@ -43,21 +43,36 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the options of ``report``."""
     parser.add_argument("data", metavar="DATA", help="data set (db.csv) with event times")
     parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    parser.add_argument("--folds", type=folds_arg, default=10, metavar="K",
-                        help="folds of the cross-validation of Table I (default 10)")
-    parser.add_argument("--seed", type=seed_arg, default=0, metavar="S",
-                        help="seed of the splits (default 0)")
-    parser.add_argument("--table2", action="store_true",
-                        help="add Table II: the four pruning combinations at 10%% and 90%% "
-                        "training (slow: the rows without clustering take minutes to hours)")
-    parser.add_argument("--full", action="store_true",
-                        help="with --table2: also the no-pruning row at 90%% training "
-                        "(every window is a candidate; hours)")
-    parser.add_argument("--model", metavar="MODEL.json",
-                        help="show this fitted model in the figures instead of fitting one "
-                        "on all episodes")
-    parser.add_argument("--sweep", metavar="SWEEP.json",
-                        help="add Fig. 6 from a 'mtshapelets sweep' result")
+    parser.add_argument(
+        "--folds",
+        type=folds_arg,
+        default=10,
+        metavar="K",
+        help="folds of the cross-validation of Table I (default 10)",
+    )
+    parser.add_argument(
+        "--seed", type=seed_arg, default=0, metavar="S", help="seed of the splits (default 0)"
+    )
+    parser.add_argument(
+        "--table2",
+        action="store_true",
+        help="add Table II: the four pruning combinations at 10%% and 90%% "
+        "training (slow: the rows without clustering take minutes to hours)",
+    )
+    parser.add_argument(
+        "--full",
+        action="store_true",
+        help="with --table2: also the no-pruning row at 90%% training "
+        "(every window is a candidate; hours)",
+    )
+    parser.add_argument(
+        "--model",
+        metavar="MODEL.json",
+        help="show this fitted model in the figures instead of fitting one on all episodes",
+    )
+    parser.add_argument(
+        "--sweep", metavar="SWEEP.json", help="add Fig. 6 from a 'mtshapelets sweep' result"
+    )
     parser.add_argument("--title", default="mtshapelets report", help="title of the report")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     add_learning_arguments(parser)
@@ -90,8 +105,7 @@ def run(args: argparse.Namespace) -> int:
     dataset = load_dataset(args.data)
     if model is not None and model.n_dims_ != dataset.n_dims:
         raise ValueError(
-            f"{args.data} has {dataset.n_dims} dimensions, the model was fitted on "
-            f"{model.n_dims_}"
+            f"{args.data} has {dataset.n_dims} dimensions, the model was fitted on {model.n_dims_}"
         )
     if progress:
         progress(f"loaded {len(dataset)} episodes from {args.data}")

@@ -33,28 +33,58 @@ def _param(text: str):
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the options of ``sweep``."""
     parser.add_argument("data", metavar="DATA", help="data set (db.csv) with event times")
-    parser.add_argument("--param", type=_param, action="append", required=True,
-                        metavar="NAME=V1,V2,...",
-                        help="a parameter and its values, e.g. d_max=0.3,0.5,0.7 (repeatable; "
-                        "names: sl_max, n_lengths or N_max, d_max, sigma_min, w_ext, pruning, "
-                        "metric, minima_window)")
-    parser.add_argument("--design", choices=("grid", "one-at-a-time"), default="grid",
-                        help="grid: every combination (default); one-at-a-time: each "
-                        "parameter varied alone, the others at the learning options (Fig. 6)")
-    parser.add_argument("--folds", type=folds_arg, default=10, metavar="K",
-                        help="folds of the cross-validation (default 10)")
-    parser.add_argument("--seed", type=seed_arg, default=0, metavar="S",
-                        help="seed of the split (default 0)")
-    parser.add_argument("--backend", choices=("loky", "dask"), default="loky",
-                        help="where the tasks run: local processes (default) or Dask")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="with --backend dask: a running scheduler, e.g. tcp://host:8786 "
-                        "(default: start a LocalCluster)")
-    parser.add_argument("--workers", type=positive_int, metavar="N",
-                        help="parallel workers (loky default: one per core; LocalCluster "
-                        "default 2; 1 with loky: run here, one task after another)")
-    parser.add_argument("--out", default="sweep-output", metavar="DIR",
-                        help="where to write sweep.json and sweep.png (default sweep-output)")
+    parser.add_argument(
+        "--param",
+        type=_param,
+        action="append",
+        required=True,
+        metavar="NAME=V1,V2,...",
+        help="a parameter and its values, e.g. d_max=0.3,0.5,0.7 (repeatable; "
+        "names: sl_max, n_lengths or N_max, d_max, sigma_min, w_ext, pruning, "
+        "metric, minima_window)",
+    )
+    parser.add_argument(
+        "--design",
+        choices=("grid", "one-at-a-time"),
+        default="grid",
+        help="grid: every combination (default); one-at-a-time: each "
+        "parameter varied alone, the others at the learning options (Fig. 6)",
+    )
+    parser.add_argument(
+        "--folds",
+        type=folds_arg,
+        default=10,
+        metavar="K",
+        help="folds of the cross-validation (default 10)",
+    )
+    parser.add_argument(
+        "--seed", type=seed_arg, default=0, metavar="S", help="seed of the split (default 0)"
+    )
+    parser.add_argument(
+        "--backend",
+        choices=("loky", "dask"),
+        default="loky",
+        help="where the tasks run: local processes (default) or Dask",
+    )
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="with --backend dask: a running scheduler, e.g. tcp://host:8786 "
+        "(default: start a LocalCluster)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        metavar="N",
+        help="parallel workers (loky default: one per core; LocalCluster "
+        "default 2; 1 with loky: run here, one task after another)",
+    )
+    parser.add_argument(
+        "--out",
+        default="sweep-output",
+        metavar="DIR",
+        help="where to write sweep.json and sweep.png (default sweep-output)",
+    )
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     add_learning_arguments(parser)
 

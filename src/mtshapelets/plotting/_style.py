@@ -100,9 +100,7 @@ def new_figure(width: float, height: float, **kwargs: Any):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
     except ImportError:  # pragma: no cover - matplotlib ships with the plot extra
-        raise ImportError(
-            "plotting needs matplotlib: pip install 'mtshapelets[plot]'"
-        ) from None
+        raise ImportError("plotting needs matplotlib: pip install 'mtshapelets[plot]'") from None
     kwargs.setdefault("layout", "constrained")
     fig = Figure(figsize=(width, height), **kwargs)
     FigureCanvasAgg(fig)

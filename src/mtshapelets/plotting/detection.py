@@ -177,22 +177,43 @@ def plot_detection(
     ax_d = fig.add_subplot(gs[2, :], sharex=ax_t)
     for d, name in enumerate(names):
         used = d in dims
-        ax_t.plot(x, t[:, d], color=colours[name], lw=1.1 if used else 0.8,
-                  alpha=1.0 if used else 0.35, label=name + ("" if used else " (unused)"))
+        ax_t.plot(
+            x,
+            t[:, d],
+            color=colours[name],
+            lw=1.1 if used else 0.8,
+            alpha=1.0 if used else 0.35,
+            label=name + ("" if used else " (unused)"),
+        )
     for k, (i, vals) in enumerate(zip(offsets, placed, strict=True)):
         xs = (i + np.arange(length)) * scale
         ax_t.axvspan(xs[0], xs[-1], color=CLASS_COLOR, alpha=0.08, lw=0)
         for j in range(len(dims)):
-            ax_t.plot(xs, vals[:, j], color="black", lw=2.2, alpha=0.75,
-                      label="shapelet at match" if k == 0 and j == 0 else None)
+            ax_t.plot(
+                xs,
+                vals[:, j],
+                color="black",
+                lw=2.2,
+                alpha=0.75,
+                label="shapelet at match" if k == 0 and j == 0 else None,
+            )
     for k, i in enumerate(indices):
         for ax in (ax_t, ax_d):
-            ax.axvline(i * scale, color=CLASS_COLOR, lw=1.4,
-                       label="detected" if k == 0 and ax is ax_t else None)
+            ax.axvline(
+                i * scale,
+                color=CLASS_COLOR,
+                lw=1.4,
+                label="detected" if k == 0 and ax is ax_t else None,
+            )
     for k, i in enumerate(truth):
         for ax in (ax_t, ax_d):
-            ax.axvline(i * scale, color="black", lw=1.0, ls="--",
-                       label="labelled" if k == 0 and ax is ax_t else None)
+            ax.axvline(
+                i * scale,
+                color="black",
+                lw=1.0,
+                ls="--",
+                label="labelled" if k == 0 and ax is ax_t else None,
+            )
     ax_t.set_ylabel("force [N]")
     handles, names_ = ax_t.get_legend_handles_labels()
     fig.legend(handles, names_, fontsize=7, loc="outside upper center", ncols=len(handles))
@@ -201,8 +222,9 @@ def plot_detection(
     xs = np.arange(length) * scale
     for j, d in enumerate(dims):
         ax_s.plot(xs, shp.values[:, j], color=colours[names[d]], lw=1.6, label=names[d])
-    ax_s.set_title(f"shapelet s: {length} samples, dims {', '.join(names[d] for d in dims)}",
-                   fontsize=8)
+    ax_s.set_title(
+        f"shapelet s: {length} samples, dims {', '.join(names[d] for d in dims)}", fontsize=8
+    )
     ax_s.set_xlabel(unit, fontsize=8)
     ax_s.set_ylabel("z-norm.", fontsize=8)
     ax_s.tick_params(labelsize=7)
@@ -212,8 +234,14 @@ def plot_detection(
     ax_d.plot(xc, clipped, color="black", lw=1.3, label=r"min(δ, $d_{t,S}$)")
     ax_d.axhline(shp.delta, color="#e66101", lw=1.2, ls="--", label=f"δ = {shp.delta:.4g}")
     if offsets:
-        ax_d.plot(np.array(indices) * scale, clipped[offsets], "o", color=CLASS_COLOR, ms=6,
-                  label="relative minima")
+        ax_d.plot(
+            np.array(indices) * scale,
+            clipped[offsets],
+            "o",
+            color=CLASS_COLOR,
+            ms=6,
+            label="relative minima",
+        )
     low = float(np.min(profile))
     pad = 0.25 * (shp.delta - low) + 0.05 * shp.delta
     ax_d.set_ylim(max(0.0, low - pad), 2.0 * shp.delta + 1e-9)
@@ -223,9 +251,8 @@ def plot_detection(
     for ax in (ax_t, ax_s, ax_d):
         ax.grid(alpha=0.25, lw=0.5)
     if title is None:
-        title = (
-            f"Detection of {label}: {len(indices)} detected"
-            + (f", {len(truth)} labelled" if events is not None else "")
+        title = f"Detection of {label}: {len(indices)} detected" + (
+            f", {len(truth)} labelled" if events is not None else ""
         )
     ax_t.set_title(title, fontsize=10)
     data = {

@@ -120,8 +120,7 @@ def plot_shapelets(
         line_names = [names[d] for d in s.dims]
         for j, name in enumerate(line_names):
             ax.plot(xs, s.values[:, j], color=colours[name], lw=1.6)
-        ax.set_title(f"{label}\nl={s.length}, δ={s.delta:.3g}, IG={s.info_gain:.2f}",
-                     fontsize=8)
+        ax.set_title(f"{label}\nl={s.length}, δ={s.delta:.3g}, IG={s.info_gain:.2f}", fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.25, lw=0.5)
         panels[label] = {

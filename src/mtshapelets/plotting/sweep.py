@@ -176,16 +176,20 @@ def plot_parameter_influence(
             y = np.array(e[metric])[order]
             ax.plot(xs, y, marker=marker, color=colour, lw=1.4, ms=5, label=f"avg {metric}")
             if max(e["n_points"]) > 1:
-                ax.fill_between(xs, np.array(e[metric + "_min"])[order],
-                                np.array(e[metric + "_max"])[order], color=colour, alpha=0.12)
+                ax.fill_between(
+                    xs,
+                    np.array(e[metric + "_min"])[order],
+                    np.array(e[metric + "_max"])[order],
+                    color=colour,
+                    alpha=0.12,
+                )
         ax.set_ylim(min(0.5, np.nanmin(np.r_[e["precision"], e["recall"], 1.0]) - 0.05), 1.02)
         ax.set_xlabel(_PRETTY.get(name, name))
         ax.set_ylabel("precision / recall")
         ax.grid(alpha=0.25, lw=0.5)
         tax = ax.twinx()
         t = np.array(e["fit_seconds"])[order]
-        tax.plot(xs, t, marker="^", color=_TIME_COLOR, lw=1.2, ls="--", ms=5,
-                 label="training time")
+        tax.plot(xs, t, marker="^", color=_TIME_COLOR, lw=1.2, ls="--", ms=5, label="training time")
         tax.set_ylabel("training time per fold [s]", color=_TIME_COLOR)
         tax.tick_params(axis="y", colors=_TIME_COLOR)
         tax.set_ylim(0, max(1e-9, np.nanmax(np.r_[t, 0.0])) * 1.15 or 1.0)

@@ -194,11 +194,17 @@ def plot_threshold(
     ):
         if vals.size:
             ax_d.hist(vals, bins=bins, density=True, color=colour, alpha=0.25, lw=0)
-            ax_d.plot(vals, np.full(vals.shape, 0.03), "|", color=colour, ms=8, alpha=0.7,
-                      transform=ax_d.get_xaxis_transform())
+            ax_d.plot(
+                vals,
+                np.full(vals.shape, 0.03),
+                "|",
+                color=colour,
+                ms=8,
+                alpha=0.7,
+                transform=ax_d.get_xaxis_transform(),
+            )
         if f is not None:
-            ax_d.plot(grid, f, color=colour, lw=1.8,
-                      label=f"KDE {name} (n={vals.size}, h={h:.3g})")
+            ax_d.plot(grid, f, color=colour, lw=1.8, label=f"KDE {name} (n={vals.size}, h={h:.3g})")
         elif vals.size:
             ax_d.plot([], [], color=colour, label=f"{name} (n={vals.size}, no KDE)")
     ax_d.set_ylabel("density")
@@ -213,8 +219,13 @@ def plot_threshold(
         ax.axvline(delta, color="#e66101", lw=1.6, ls="--")
         ax.grid(alpha=0.25, lw=0.5)
     ax_p.annotate(
-        f"δ = {delta:.4g}", (delta, 0.62), xycoords=("data", "axes fraction"),
-        xytext=(4, 0), textcoords="offset points", color="#e66101", fontsize=9,
+        f"δ = {delta:.4g}",
+        (delta, 0.62),
+        xycoords=("data", "axes fraction"),
+        xytext=(4, 0),
+        textcoords="offset points",
+        color="#e66101",
+        fontsize=9,
     )
     kind = shp.provenance.get("threshold", "")
     n_inf = int((~finite).sum())

@@ -228,7 +228,7 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
         fx_peak = max(mu_s * n0, mu_k * n_peak)
         box_m = _u(rng, sc.box_mass)
         box_mu = _u(rng, sc.box_friction)
-        box_mus = box_mu * float(rng.uniform(1.5, 2.2))
+        box_mus = box_mu * float(rng.uniform(1.3, 1.8))
         if kind == "movable_box":
             fx_peak = mu_k * n0 + box_mu * box_m * GRAVITY
         if kind.startswith("screw"):

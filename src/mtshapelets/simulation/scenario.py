@@ -140,7 +140,7 @@ class Scenario:
     fixed_box_length : (float, float), default (0.08, 0.20)
         Length of the fixed box along the path (m); clipped so the slide
         fits in the wipe.
-    slide_overlap : (float, float), default (0.002, 0.005)
+    slide_overlap : (float, float), default (0.003, 0.006)
         How far the sponge's nominal footprint reaches into the fixed box (m).
     noise : float, default 1.0
         Multiplier of every sensor imperfection (white noise, bias, drift,
@@ -190,7 +190,7 @@ class Scenario:
     box_friction: Range = (0.3, 0.6)
     screw_height: Range = (0.002, 0.005)
     fixed_box_length: Range = (0.08, 0.20)
-    slide_overlap: Range = (0.002, 0.005)
+    slide_overlap: Range = (0.003, 0.006)
     noise: float = 1.0
     sensor_noise: float = 0.25
     bias: float = 0.15
