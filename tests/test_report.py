@@ -77,9 +77,12 @@ def test_count_windows_equals_the_detectors_count(ds):
     assert count_windows(ds.series[:12], ds.labels[:12], PARAMS) == det.n_candidates_
 
 
-def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_pruning_row(ds):
-    lines = []
-    rows = pruning_comparison(ds, PARAMS, fractions=(0.4, 0.8), seed=1, progress=lines.append)
+def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_pruning_row(
+    ds, report
+):
+    rep, all_lines = report
+    rows = rep.table2
+    lines = [ln for ln in all_lines if "Table II row" in ln]
     assert [(r.train_fraction, r.pruning) for r in rows] == [
         (f, m) for f in (0.4, 0.8) for m in ("none", "extrema", "cluster", "both")
     ]
@@ -87,7 +90,7 @@ def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_prun
     assert [(r.train_fraction, r.pruning) for r in skipped] == [(0.8, "none")]
     assert "only with --full" in skipped[0].skipped
     for frac in (0.4, 0.8):
-        train, _ = train_test_indices(ds.labels, frac, 1)
+        train, _ = train_test_indices(ds.labels, frac, 0)
         ran = [r for r in rows if r.train_fraction == frac and r.result is not None]
         for r in ran:
             assert r.result.folds[0].train == tuple(train.tolist())  # the same split

@@ -274,7 +274,7 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
         cruise(hover, down, rng.uniform(0.02, 0.04), 0.15, "descend"),
         hold(down, rng.uniform(0.0, 0.2), "dwell"),
         cruise(down, end, p["speed"], p["t_acc"], "wipe"),
-        hold(end, rng.uniform(0.15, 0.6), "stop"),
+        hold(end, rng.uniform(0.1, 0.35), "stop"),
         minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
         minimum_jerk(up, high, rng.uniform(1.0, 1.5), "lift"),
         minimum_jerk(high, start, rng.uniform(1.8, 2.8), "retreat"),
@@ -364,9 +364,9 @@ def _label_steps(
         touch = np.flatnonzero(fw > 0.05 * fw.max())
         span = touch[-1] - touch[0]
         plateau = float(np.median(fw[touch[0] + span // 4 : touch[-1] - span // 4 + 1]))
-        on = np.flatnonzero(fw >= 0.25 * plateau)
+        on = np.flatnonzero(fw >= 0.5 * plateau)  # the middle of the rise
         ev[f"slide_{side}_start"] = [int(on[0])]
-        ev[f"slide_{side}_end"] = [int(np.flatnonzero(fw >= 0.75 * plateau)[-1])]
+        ev[f"slide_{side}_end"] = [int(on[-1])]  # and of the fall
     elif kind == "force_inc":
         ev[kind] = [stop]  # where the increase ends: the largest force
     elif kind == "force_dec":
