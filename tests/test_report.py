@@ -77,9 +77,7 @@ def test_count_windows_equals_the_detectors_count(ds):
     assert count_windows(ds.series[:12], ds.labels[:12], PARAMS) == det.n_candidates_
 
 
-def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_pruning_row(
-    ds, report
-):
+def test_pruning_comparison_rows_share_one_split_and_skip_the_90_percent_no_pruning_row(ds, report):
     rep, all_lines = report
     rows = rep.table2
     lines = [ln for ln in all_lines if "Table II row" in ln]
@@ -137,6 +135,7 @@ def test_report_files_and_self_contained_html(report):
     assert "<link" not in page and "@import" not in page
     for heading in ("Data set", "Table I", "Table II", "Fig. 3", "Fig. 4", "Fig. 5"):
         assert heading in page
+    assert "All rows of one training fraction use the same split (seed 0" in page
     # tables are real HTML tables with the numbers of the results
     assert page.count("<table>") == 3
     avg = rep.cv.average["precision"]

@@ -105,18 +105,19 @@ def test_one_at_a_time_computes_the_shared_base_point_once(ds):
 
     res = sweep(
         ds,
-        {"w_ext": [5, 9], "n_lengths": [2, 3]},
+        {"w_ext": [5, 9], "n_lengths": [2, 3], "metric": ["manhattan", "euclidean"]},
         base_params=BASE,
         design="one-at-a-time",
         folds=2,
         n_workers=1,
         detector_factory=factory,
     )
-    # points: w_ext=5 (== base), w_ext=9, n_lengths=2 (== base), n_lengths=3
-    assert len(res.points) == 4
-    assert res.points[0].result is res.points[2].result
-    # 4 detectors built to validate the points, then 3 distinct settings x 2 folds fitted
-    assert len(calls) == 4 + 3 * 2
+    # w_ext=5 and n_lengths=2 are the base; metric=manhattan is the detector's default
+    assert len(res.points) == 6
+    assert res.points[0].result is res.points[2].result is res.points[4].result
+    assert res.points[5].result.params["metric"] == "euclidean"
+    # 6 detectors built to validate the points, then 4 distinct settings x 2 folds fitted
+    assert len(calls) == 6 + 4 * 2
 
 
 def test_loky_workers_give_the_same_numbers_as_running_here(ds):
@@ -139,6 +140,25 @@ def test_dask_local_cluster_gives_results_identical_to_the_default_backend(ds):
     assert len([ln for ln in lines if ln.startswith("task ")]) == 4
     assert len([ln for ln in lines if ln.startswith("point ")]) == 2
     assert "on dask" in lines[0]
+
+
+def test_dask_with_a_scheduler_address_uses_that_cluster(ds):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        remote = sweep(
+            ds,
+            {"d_max": [0.4]},
+            base_params=BASE,
+            folds=2,
+            backend="dask",
+            scheduler=cluster.scheduler_address,
+        )
+        # the data set was scattered to this cluster's scheduler once
+        assert "Dataset" in cluster.scheduler.task_prefixes
+    here = sweep(ds, {"d_max": [0.4]}, base_params=BASE, folds=2, n_workers=1)
+    assert without_timings(remote.to_json_dict()) == without_timings(here.to_json_dict())
 
 
 def test_sweep_refuses_bad_input_before_running(ds):

@@ -347,6 +347,23 @@ def pruning_comparison(
     return out
 
 
+def _table2_caption(rows: Sequence[PruningRow]) -> str:
+    """Say how Table II was made: split, parameters, what the columns mean."""
+    ran = [r for r in rows if r.result is not None]
+    if not ran:
+        return ""
+    params = {k: v for k, v in ran[0].result.params.items() if k != "pruning"}
+    seed = ran[0].result.split.get("seed")
+    return (
+        f"All rows of one training fraction use the same split (seed {seed}, every class in "
+        "at least 3 training episodes) and are tested on the rest. S left: candidates that "
+        "reached the BMD computation, as a share of all windows of the positive training "
+        "episodes (= no pruning); runtime: wall time of fit. Parameters: "
+        + ", ".join(f"{k}={v}" for k, v in params.items())
+        + "."
+    )
+
+
 def _pct(share: float) -> str:
     if math.isnan(share):
         return "n/a"
@@ -701,9 +718,10 @@ def _render(
     if table2_rows:
         section("Table II: candidate pruning")
         table(format_pruning_table(table2_rows, "markdown"))
-        if table2_note:
-            md.extend([table2_note, ""])
-            ht.append(f'<p class="note">{_inline(table2_note)}</p>')
+        for note in (_table2_caption(table2_rows), table2_note):
+            if note:
+                md.extend([note, ""])
+                ht.append(f'<p class="note">{_inline(note)}</p>')
 
     params = ", ".join(f"{k}={v}" for k, v in model_params.items())
     for group, heading in _GROUPS:

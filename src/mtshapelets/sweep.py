@@ -299,7 +299,10 @@ def _default_factory() -> Callable[..., Any]:
     return ShapeletEventDetector
 
 
-def _check_params(factory: Callable[..., Any], params: Mapping[str, Any], where: str) -> None:
+def _check_params(
+    factory: Callable[..., Any], params: Mapping[str, Any], where: str
+) -> dict[str, Any]:
+    """Validate one setting; return its full parameters (defaults filled in)."""
     det = factory(**params)
     validate = getattr(det, "_validate_params", None)
     if validate is not None:
@@ -307,6 +310,8 @@ def _check_params(factory: Callable[..., Any], params: Mapping[str, Any], where:
             validate()
         except ValueError as exc:
             raise ValueError(f"{where}: {exc}") from None
+    full = det.get_params() if hasattr(det, "get_params") else dict(params)
+    return {k: v for k, v in full.items() if k not in _EXECUTION}
 
 
 def sweep(
@@ -407,18 +412,18 @@ def sweep(
     n_folds = len(splits)
 
     settings: list[dict[str, Any]] = []
+    keys: list[str] = []
     point_setting: list[int] = []
     for i, v in enumerate(varied):
         params = {**base, **v}
-        _check_params(factory, params, f"grid point {i + 1} ({_describe(v)})")
-        key = repr(sorted(params.items()))
-        for j, s in enumerate(settings):
-            if repr(sorted(s.items())) == key:
-                point_setting.append(j)
-                break
+        full = _check_params(factory, params, f"grid point {i + 1} ({_describe(v)})")
+        key = repr(sorted(full.items()))  # equal after defaults: computed once
+        if key in keys:
+            point_setting.append(keys.index(key))
         else:
             point_setting.append(len(settings))
             settings.append(params)
+            keys.append(key)
     tasks = [
         (s * n_folds + f, factory, settings[s], dataset, tr, te, f, n_folds)
         for s in range(len(settings))

@@ -127,10 +127,7 @@ def run(args: argparse.Namespace) -> int:
                 "all` or `mtshapelets report DATA --table2` for the seven rows, `--full` for "
                 "all eight)."
             )
-        note = (note + " " if note else "") + (
-            f"Parameters of the paper's Table II: {_fmt(TABLE2_PARAMS)}; seed {args.seed}, "
-            "each class in at least 3 training episodes."
-        )
+        note = (note + " " if note else "") + "Parameters of the paper's Table II."
     else:
         fractions, modes, full = (), (), False
     intro = [

@@ -3,13 +3,20 @@
 :func:`simulate_recording` draws every physical parameter of one recording
 of a given kind, integrates the physics at the sensor's rate, reads the
 sensor, runs the paper's pipeline (motion frame, anti-aliased downsampling
-to 25 Hz) and marks each event where a human labeller would: step-like
-events (touch-down, release, start and end of a slide) where a quarter of
-the step is done, i.e. where the change first becomes visible; an impact
-on the box and the catch on a screw at their force peak; a slow change of
-the normal force on a tilted table where 90 % of the change is done, just
-before the stop, where it is unmistakable.  Each mark gets the labeller's
-click jitter.
+to 25 Hz) and marks each event where a human labeller would:
+
+* touch-down (``wipe_start``) where the normal force first visibly rises
+  (a quarter of its set-point), release (``wipe_end``) where it first
+  visibly falls (by a quarter);
+* the start and end of a slide along a fixed box in the middle of the rise
+  and of the fall of the lateral force (it builds up and goes away over a
+  few tenths of a second);
+* the impact on a movable box and the catch on a screw at their force peak;
+* a slow change of the normal force on a tilted table at the end of the
+  tilted stretch where the force is largest: at the stop for
+  ``force_inc``, just after the motion onset for ``force_dec``.
+
+Each mark gets the labeller's click jitter.
 """
 
 from __future__ import annotations
@@ -38,11 +45,16 @@ MAX_FORCE = 9.7
 #: Minimum spacing of screws along the path (m).
 SCREW_SPACING = 0.1
 #: Path travelled after motion onset before the first event may happen (m).
-EVENT_START_MARGIN = 0.05
+EVENT_START_MARGIN = 0.07
 #: Path left before the stop after the last event (m).
 EVENT_END_MARGIN = 0.04
 #: Margin (s) between a cut and the nearest event of a split recording.
 CUT_MARGIN = 1.0
+#: Margin (s) between a cut and the label of a slow force change: the piece
+#: with the label keeps enough of the ramp to show it.
+FORCE_CUT_MARGIN = 2.2
+#: Time (s) after the motion onset before a cut may come.
+ONSET_CUT_MARGIN = 1.6
 #: Margin (s) between a cut and the start or end of a slide: the lateral
 #: force takes a while to build up and to go away.
 SLIDE_CUT_MARGIN = 1.6
@@ -211,7 +223,8 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
         )
     lo, hi = sc.wipe_length
     if kind in ("force_inc", "force_dec"):
-        hi = lo + 0.45 * (hi - lo)  # short wipes: the force changes quickly
+        # short wipes: the force changes quickly (but room for a cut far from the event)
+        lo, hi = lo + 0.08 * (hi - lo), lo + 0.36 * (hi - lo)
     lo = min(max(lo, need), hi)
     p["wipe_length"] = length = float(rng.uniform(lo, hi)) if hi > lo else lo
 
@@ -221,9 +234,13 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
         n0 = _u(rng, sc.normal_force)
         mu_k = _u(rng, sc.friction)
         mu_s = mu_k * _u(rng, sc.static_friction_ratio)
-        dn = _u(rng, sc.force_change) if kind in ("force_inc", "force_dec") else 0.0
-        if kind == "force_dec":
-            n0 = max(n0, dn + 0.8)
+        rate = _u(rng, sc.force_rate) if kind in ("force_inc", "force_dec") else 0.0
+        dn = rate * length / p["speed"]  # change over the wipe
+        if dn > 0:
+            # a tilted table: from a light touch up, or down to a light touch
+            lo, hi = sc.normal_force
+            light = lo + float(rng.uniform(-0.2, 0.3)) * min(lo, 0.5 * (hi - lo))
+            n0 = light if kind == "force_inc" else light + dn
         n_peak = n0 + (dn if kind == "force_inc" else 0.0)
         fx_peak = max(mu_s * n0, mu_k * n_peak)
         box_m = _u(rng, sc.box_mass)
@@ -237,7 +254,7 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
             fx_peak += 1.0
         if np.hypot(n_peak, fx_peak) <= MAX_FORCE:
             break
-    p.update(n0=n0, mu_k=mu_k, mu_s=mu_s, force_change=dn)
+    p.update(n0=n0, mu_k=mu_k, mu_s=mu_s, force_change=dn, force_rate=rate)
     p.update(box_mass=box_m, box_mu_k=box_mu, box_mu_s=box_mus)
 
     # depth of the impedance set-point below the table for the force set-point
@@ -311,12 +328,13 @@ def _environment(
         slack = length - EVENT_START_MARGIN - EVENT_END_MARGIN - (k - 1) * spacing
         at = EVENT_START_MARGIN + np.sort(rng.uniform(0, slack, k)) + spacing * np.arange(k)
         h = rng.uniform(sc.screw_height[0], sc.screw_height[1], k)
-        ride = h * rng.uniform(1.5, 2.5, k)
+        ride = rng.uniform(0.003, 0.006, k)  # foam indentation before it rides over
         # peak of the catch (N): a few newtons, more on higher heads and under more load
         catch = rng.uniform(2.0, 4.0, k) * np.sqrt(h / 0.0035) * (1 + 0.1 * p["n0"])
         screws = {
             "x": at + hl + env["screw_r"] - ride,
-            "dn": p["ks"] * rng.uniform(0.15, 0.35, k) * h,
+            # a head of 8--12 mm indents the foam locally: 200--500 N/m per metre of height
+            "dn": rng.uniform(200.0, 500.0, k) * h,
             "k": catch / ride,
             "ride": ride,
         }
@@ -389,14 +407,16 @@ def _cut(
 
     A slide is cut between its start and end, two screws between them, any
     other recording somewhere in the wipe; never closer than ``CUT_MARGIN``
-    to an event or to the motion onset and stop, and twice that to a slow
-    change of the normal force (a piece keeps enough of the ramp to show it).
+    to an event or to the stop, ``ONSET_CUT_MARGIN`` after the motion onset
+    and ``FORCE_CUT_MARGIN`` from the label of a slow change of the normal
+    force (a piece keeps enough of the ramp to show it).
     """
     if not (kind.endswith("_split") or kind.endswith("_truncated")):
         return None
     m = round(CUT_MARGIN * rate)
     base = base_kind(kind)
-    lo, hi = round(ph.starts["wipe"] * rate) + m, round(ph.starts["stop"] * rate) - m
+    lo = round((ph.starts["wipe"] + ONSET_CUT_MARGIN) * rate)
+    hi = round(ph.starts["stop"] * rate) - m
     if base.startswith("slide"):
         side = "left" if base.startswith("slide_left") else "right"
         ms = round(SLIDE_CUT_MARGIN * rate)
@@ -407,7 +427,7 @@ def _cut(
     allowed = np.zeros(n, dtype=bool)
     allowed[max(lo, 1) : max(min(hi + 1, n - 1), 1)] = True
     for lab, idx in events.items():
-        mm = 2 * m if lab in ("force_inc", "force_dec") else m
+        mm = round(FORCE_CUT_MARGIN * rate) if lab in ("force_inc", "force_dec") else m
         for i in idx:
             allowed[max(0, i - mm) : i + mm + 1] = False
     choices = np.flatnonzero(allowed)

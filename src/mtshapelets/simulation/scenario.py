@@ -51,8 +51,8 @@ RECORDING_KINDS: Mapping[str, tuple[int, str]] = MappingProxyType(
 DEFAULT_MIX: Mapping[str, int] = MappingProxyType(
     {
         "free": 20,
-        "plain": 80,
-        "plain_split": 10,
+        "plain": 90,
+        "plain_split": 0,
         "plain_truncated": 10,
         "movable_box": 70,
         "screw_1": 20,
@@ -63,10 +63,10 @@ DEFAULT_MIX: Mapping[str, int] = MappingProxyType(
         "slide_left_split": 15,
         "slide_right": 15,
         "slide_right_split": 15,
-        "force_inc": 20,
-        "force_inc_split": 10,
-        "force_dec": 20,
-        "force_dec_split": 10,
+        "force_inc": 15,
+        "force_inc_split": 15,
+        "force_dec": 15,
+        "force_dec_split": 15,
     }
 )
 
@@ -75,7 +75,7 @@ _RANGE_LIMITS: dict[str, Range] = {
     "speed": (0.005, 0.5),
     "wipe_length": (0.12, 1.0),
     "normal_force": (0.3, 30.0),
-    "force_change": (0.2, 20.0),
+    "force_rate": (0.02, 10.0),
     "friction": (0.05, 1.5),
     "static_friction_ratio": (1.0, 3.0),
     "sponge_angle": (0.0, math.pi / 2),
@@ -118,9 +118,11 @@ class Scenario:
         screws, a box beside the path) draw from the upper part.
     normal_force : (float, float), default (1.0, 5.5)
         Set-point of the normal force on a level table (N).
-    force_change : (float, float), default (3.0, 6.0)
-        Change of the normal force over a wipe along a tilted table (N),
-        up for ``force_inc``, down for ``force_dec``.
+    force_rate : (float, float), default (0.9, 1.4)
+        How fast the normal force changes on a table not parallel to the
+        motion (N/s), up for ``force_inc``, down for ``force_dec``; the tilt
+        of the table follows from it and the contact stiffness (0.3--2.5
+        degrees with the defaults).
     friction : (float, float), default (0.3, 0.7)
         Kinetic friction coefficient sponge/table.
     static_friction_ratio : (float, float), default (1.15, 1.5)
@@ -179,7 +181,7 @@ class Scenario:
     speed: Range = (0.046, 0.055)
     wipe_length: Range = (0.20, 0.45)
     normal_force: Range = (1.0, 5.5)
-    force_change: Range = (3.0, 6.0)
+    force_rate: Range = (0.9, 1.4)
     friction: Range = (0.3, 0.7)
     static_friction_ratio: Range = (1.15, 1.5)
     sponge_angle: Range = (0.0, math.pi / 4)
