@@ -9,6 +9,17 @@ from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
 
 
 @njit(**NJIT_FLAGS)
+def _gather_one(data, mean, inv, dims, p, length, out) -> None:
+    """Write the z-normalised window starting at absolute position ``p`` to ``out`` (k, l)."""
+    for xi in range(dims.shape[0]):
+        row = dims[xi]
+        mu = mean[row, p]
+        sc = inv[row, p]
+        for j in range(length):
+            out[xi, j] = (data[row, p + j] - mu) * sc
+
+
+@njit(**NJIT_FLAGS)
 def gather_znorm_serial(
     data: np.ndarray,
     mean: np.ndarray,
@@ -18,17 +29,9 @@ def gather_znorm_serial(
     length: int,
 ) -> np.ndarray:
     """Gather like :func:`gather_znorm`, serially (for use inside other parallel kernels)."""
-    c = positions.shape[0]
-    k = dims.shape[0]
-    out = np.empty((c, k, length))
-    for i in range(c):
-        p = positions[i]
-        for xi in range(k):
-            row = dims[xi]
-            mu = mean[row, p]
-            sc = inv[row, p]
-            for j in range(length):
-                out[i, xi, j] = (data[row, p + j] - mu) * sc
+    out = np.empty((positions.shape[0], dims.shape[0], length))
+    for i in range(positions.shape[0]):
+        _gather_one(data, mean, inv, dims, positions[i], length, out[i])
     return out
 
 
@@ -46,15 +49,7 @@ def gather_znorm(
     ``mean``/``inv`` are the bank statistics for ``length``, so the result is
     bit-identical to z-normalising each window on its own (Eq. 2).
     """
-    c = positions.shape[0]
-    k = dims.shape[0]
-    out = np.empty((c, k, length))
-    for i in prange(c):
-        p = positions[i]
-        for xi in range(k):
-            row = dims[xi]
-            mu = mean[row, p]
-            sc = inv[row, p]
-            for j in range(length):
-                out[i, xi, j] = (data[row, p + j] - mu) * sc
+    out = np.empty((positions.shape[0], dims.shape[0], length))
+    for i in prange(positions.shape[0]):
+        _gather_one(data, mean, inv, dims, positions[i], length, out[i])
     return out
