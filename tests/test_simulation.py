@@ -14,10 +14,9 @@ from mtshapelets.simulation import (
     EVENT_CLASSES,
     RECORDING_KINDS,
     Scenario,
-    simulate_recordings,
+    physics,
     simulate_wiping,
 )
-from mtshapelets.simulation import physics
 from mtshapelets.simulation.composition import episodes_per_recording, plan_recordings
 from mtshapelets.simulation.episodes import base_kind, simulate_recording
 from mtshapelets.simulation.trajectory import cruise, hold, minimum_jerk, sample_segments
@@ -262,10 +261,12 @@ def test_event_indices_sit_at_the_visible_change(default_ds):
                     sign *= 1.0 if lab.endswith("_start") else -1.0
                     assert sign * _step(s, i, 1, gap=3, width=6) > 0.3
                 elif lab in ("force_inc", "force_dec"):
-                    z = s[max(0, i - 12) : i + 13, 2]
+                    # the ramp ends at a force_inc label and starts at a force_dec one
+                    a, b = (i - 40, i - 8) if lab == "force_inc" else (i + 8, i + 40)
+                    z = s[max(0, a) : b, 2]
                     slope = np.polyfit(np.arange(z.size), z, 1)[0] * 25.0  # N/s
-                    # |normal force| = -z grows for force_inc
-                    assert (-slope if lab == "force_inc" else slope) > 0.2
+                    # |normal force| = -z grows for force_inc, falls for force_dec
+                    assert (-slope if lab == "force_inc" else slope) > 0.3
                 checked[lab] += 1
     assert set(checked) == set(TABLE_I)
 
@@ -287,7 +288,11 @@ def test_truth_forces_are_physical():
         assert (f[a:b, 2] < 0).all()  # the table pushes the tool up, i.e. along -z
         assert (tr.diag[:, 0] >= 0).all()  # no adhesion
         assert -f[a:b, 2].max() > 0.3 and -f[a:b, 2].min() < 9.7
-        assert (f[a:b, 0] < 0).all()  # friction (and the box) resist the motion
+        if kind.startswith("screw"):
+            # friction resists the motion; the heads push a little at the rear edge
+            assert np.median(f[a:b, 0]) < -0.2
+        else:
+            assert (f[a:b, 0] < 0).all()  # friction (and the box, the wall) resist it
         if kind.startswith("slide"):
             sign = 1.0 if kind == "slide_left" else -1.0
             wall = tr.diag[:, 2] > 0.5
@@ -303,8 +308,14 @@ def test_noise_free_pipeline_matches_the_physics():
     want = resample(tr.force, tr.rate, sc.rate)
     a = round(tr.phases.starts["wipe"] * sc.rate) + 10
     b = round(tr.phases.starts["stop"] * sc.rate)
-    # what is left is the tool's inertia (small while wiping) and rounding
-    np.testing.assert_allclose(rec.series[a:b], want[a:b], atol=0.15)
+    # what is left is the tool's inertia (small while wiping, except for the few
+    # samples where the sponge catches on a screw head and is jerked over it)
+    # and rounding
+    keep = np.ones(b - a, dtype=bool)
+    for i in rec.events.get("fixed_screw", []):
+        keep[max(0, i - 4 - a) : max(0, i + 5 - a)] = False
+    assert keep.sum() > 0.9 * keep.size
+    np.testing.assert_allclose(rec.series[a:b][keep], want[a:b][keep], atol=0.15)
 
 
 @pytest.mark.parametrize("kind", sorted(RECORDING_KINDS))
@@ -421,10 +432,12 @@ def test_split_only_mix_cannot_make_an_odd_count():
 def test_trajectory_segments_are_continuous():
     p0, p1 = np.zeros(3), np.array([0.3, 0.0, 0.0])
     segs = [hold(p0, 0.5, "a"), cruise(p0, p1, 0.05, 0.3, "b"),
-            minimum_jerk(p1, p1 + [0, 0, 0.1], 1.0, "c")]  # fmt: skip
+            minimum_jerk(p1, p1 + np.array([0, 0, 0.1]), 1.0, "c")]  # fmt: skip
     p, v, ph = sample_segments(segs, 1000.0)
     assert p.shape == (round(ph.duration * 1000) + 1, 3)
-    assert np.abs(np.diff(p, axis=0)).max() < 0.06 / 1000 * 2  # no jumps
+    # no jumps: no step beyond the fastest segment's peak speed (a minimum-jerk
+    # move of 0.1 m in 1 s peaks at 1.875 * 0.1 m/s)
+    assert np.abs(np.diff(p, axis=0)).max() < 1.875 * 0.1 / 1000 * 1.01
     np.testing.assert_allclose(p[-1], [0.3, 0.0, 0.1], atol=1e-12)
     # velocity is the derivative of position
     np.testing.assert_allclose(np.gradient(p[:, 0], 1e-3)[1:-1], v[1:-1, 0], atol=2e-3)

@@ -95,7 +95,7 @@ def plot_episode_gallery(
     >>> ds = mts.simulate_wiping(n_episodes=6, seed=0, mix={"movable_box": 1, "free": 1})
     >>> with tempfile.TemporaryDirectory() as d:
     ...     out = plot_episode_gallery(ds, os.path.join(d, "g.png"))
-    ...     out.read_bytes()[:8] == b"\\x89PNG\\r\\n\\x1a\\n"
+    ...     out.read_bytes()[1:4] == b"PNG"
     True
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg

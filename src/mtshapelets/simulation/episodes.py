@@ -57,7 +57,7 @@ FORCE_CUT_MARGIN = 2.2
 ONSET_CUT_MARGIN = 1.6
 #: Margin (s) between a cut and the start or end of a slide: the lateral
 #: force takes a while to build up and to go away.
-SLIDE_CUT_MARGIN = 1.6
+SLIDE_CUT_MARGIN = 1.8
 
 
 @dataclass
@@ -171,7 +171,7 @@ def _min_box_length(kind: str, sc: Scenario, speed: float) -> float:
     """Shortest fixed box (m): a slide that is cut must leave room for the cut."""
     lo = sc.fixed_box_length[0]
     if kind.endswith("_split"):
-        lo = max(lo, (2 * SLIDE_CUT_MARGIN + 0.6) * speed)
+        lo = max(lo, (2 * SLIDE_CUT_MARGIN + 0.4) * speed)
     return min(lo, sc.fixed_box_length[1])
 
 
@@ -245,7 +245,7 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
         fx_peak = max(mu_s * n0, mu_k * n_peak)
         box_m = _u(rng, sc.box_mass)
         box_mu = _u(rng, sc.box_friction)
-        box_mus = box_mu * float(rng.uniform(1.3, 1.8))
+        box_mus = box_mu * float(rng.uniform(1.3, 1.6))
         if kind == "movable_box":
             fx_peak = mu_k * n0 + box_mu * box_m * GRAVITY
         if kind.startswith("screw"):
@@ -333,8 +333,8 @@ def _environment(
         catch = rng.uniform(2.0, 4.0, k) * np.sqrt(h / 0.0035) * (1 + 0.1 * p["n0"])
         screws = {
             "x": at + hl + env["screw_r"] - ride,
-            # a head of 8--12 mm indents the foam locally: 200--500 N/m per metre of height
-            "dn": rng.uniform(200.0, 500.0, k) * h,
+            # a head of 8--12 mm indents the foam locally: 100--300 N per metre of height
+            "dn": rng.uniform(100.0, 300.0, k) * h,
             "k": catch / ride,
             "ride": ride,
         }
@@ -419,9 +419,9 @@ def _cut(
     hi = round(ph.starts["stop"] * rate) - m
     if base.startswith("slide"):
         side = "left" if base.startswith("slide_left") else "right"
-        ms = round(SLIDE_CUT_MARGIN * rate)
-        lo = events[f"slide_{side}_start"][0] + ms
-        hi = events[f"slide_{side}_end"][0] - ms
+        a, b = events[f"slide_{side}_start"][0], events[f"slide_{side}_end"][0]
+        ms = min(round(SLIDE_CUT_MARGIN * rate), max(m, (b - a - round(0.4 * rate)) // 2))
+        lo, hi = a + ms, b - ms
     elif base == "screw_2":
         lo, hi = events["fixed_screw"][0] + m, events["fixed_screw"][1] - m
     allowed = np.zeros(n, dtype=bool)
