@@ -141,7 +141,8 @@ def leader_cluster(cands, d_max, sigma_min, metric="manhattan"):
     nn = []
     for c in centres:
         ds = [dist(cands[i], c) for i in range(len(cands))]
-        j = int(np.argmin(ds))
+        # the lowest index among the nearest, distances within 1e-12 tied
+        j = min(i for i in range(len(cands)) if ds[i] <= min(ds) + 1e-12)
         if j not in nn:
             nn.append(j)
     return nn

@@ -41,16 +41,17 @@ def test_clustering_finds_constructed_clusters(rng):
 
 
 def test_clustering_keeps_the_1nn_of_the_mean_not_the_leader():
-    # members at -0.2, 0, +0.2 offsets of a shape: the leader is the first (edge) one,
-    # the 1-NN of the mean is the middle one.
-    shape = np.r_[np.zeros(5), np.ones(5)]
-    members = [shape + np.r_[np.zeros(5), np.full(5, e)] for e in (0.6, 0.0, 0.3)]
+    # members: a shape with a bump of -0.6, 0 and +0.6 on it; the leader is the
+    # first (an edge) one, the 1-NN of the mean is the bump-free middle one.
+    tt = np.linspace(0, 2 * np.pi, 12)
+    bump = np.exp(-((tt - 2.0) ** 2))
+    members = [np.sin(tt) + e * bump for e in (0.6, 0.0, -0.6)]
     cands = np.array([[mts.znorm(m, 0.01)] for m in members])
     kept = leader_cluster(cands, d_max=2.0, sigma_min=0.01)
     centre = mts.znorm(np.mean(cands[:, 0], axis=0), 0.01)
     dists = [np.abs(c[0] - centre).mean() for c in cands]
-    assert kept.tolist() == [int(np.argmin(dists))]
-    assert kept.tolist() != [0]
+    assert dists[1] < min(dists[0], dists[2]) - 0.01  # a clear nearest, no tie
+    assert kept.tolist() == [1]
 
 
 @pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
@@ -63,6 +64,24 @@ def test_clustering_matches_naive_on_random(rng, metric):
         assert leader_cluster(cands, d_max, 0.3, metric).tolist() == naive.leader_cluster(
             list(cands), d_max, 0.3, metric
         )
+
+
+@pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
+def test_clustering_matches_naive_on_tight_clusters_with_duplicates(rng, metric):
+    # many rounds, most candidates already out of the pool when later centres
+    # look for their 1-NN (the triangle-inequality skip), exact duplicates
+    # (ties: lowest index) and flat windows (std below sigma_min)
+    for _ in range(3):
+        k, length = int(rng.integers(1, 4)), int(rng.integers(3, 15))
+        shapes = rng.normal(size=(8, k, length)).cumsum(axis=2)
+        shapes[0] = 0.01 * rng.normal(size=(k, length))  # flat
+        raw = shapes[rng.integers(0, 8, 150)] + rng.normal(0, 0.15, (150, k, length))
+        raw[100:110] = raw[20:30]  # duplicates
+        cands = np.array([[mts.znorm(ch, 0.3) for ch in c] for c in raw])
+        for d_max in (0.1, 0.35, 0.8):
+            assert leader_cluster(cands, d_max, 0.3, metric).tolist() == naive.leader_cluster(
+                list(cands), d_max, 0.3, metric
+            )
 
 
 def test_class_candidates_windows_centred_and_clipped(rng):

@@ -315,13 +315,23 @@ def test_bank_stats_match_direct(rng):
             assert inv[1, o + i] == pytest.approx(1 / sd if sd >= 0.5 else 1.0, rel=1e-12)
 
 
-def test_model_equals_exhaustive_selection_without_gain_pruning(toy, fitted):
-    """Skipping candidates that cannot reach the best gain changes nothing."""
+@pytest.mark.parametrize(
+    ("metric", "pruning"), [("manhattan", "both"), ("euclidean", "both"), ("manhattan", "extrema")]
+)
+def test_model_equals_exhaustive_selection_without_gain_pruning(toy, metric, pruning):
+    """Skipping candidates that cannot reach the best gain changes nothing.
+
+    40 series: the probe cascade runs, with the scouted floor when clustering
+    (``both``) and with the streamed floor without it (``extrema``).
+    """
     from mtshapelets.candidates import bank_extrema, class_candidates, cluster_sets
-    from mtshapelets.detector import dimension_subsets
+    from mtshapelets.detector import _PROBE_MIN, dimension_subsets
     from mtshapelets.threshold import train_threshold
 
     series, labels, _ = toy
+    assert len(series) >= _PROBE_MIN
+    fitted = mts.ShapeletEventDetector(**PARAMS, metric=metric, pruning=pruning).fit(series, labels)
+    euclid = metric == "euclidean"
     bank = SeriesBank(series, fitted.sigma_min_)
     ex = bank_extrema(bank, PARAMS["w_ext"])
     for c in fitted.classes_:
@@ -330,11 +340,12 @@ def test_model_equals_exhaustive_selection_without_gain_pruning(toy, fitted):
         for di, dims in enumerate(dimension_subsets(3)):
             for li, length in enumerate(fitted.lengths_):
                 cs = class_candidates(
-                    bank, np.flatnonzero(y), np.array(dims), length, ex, None, False
+                    bank, np.flatnonzero(y), np.array(dims), length, ex, None, euclid
                 )
-                cs = cluster_sets(bank, [cs], 0.5, False)[0]
+                if pruning == "both":
+                    cs = cluster_sets(bank, [cs], 0.5, euclid)[0]
                 vals = cs.values(bank)
-                d = bank.bmd(vals, np.array(dims), False)
+                d = bank.bmd(vals, np.array(dims), euclid)
                 for i in range(len(cs)):
                     t = train_threshold(d[i], y)
                     key = (t.info_gain, -t.log_density, -di, -li, -i)
@@ -367,7 +378,14 @@ def test_bank_subset_shares_statistics(rng):
     idx = np.array([1, 4, 6])
     sub = bank.subset(idx)
     direct = SeriesBank([series[i] for i in idx], 0.4)
-    np.testing.assert_array_equal(sub.data, direct.data)
+    assert len(sub) == 3 and sub.data is bank.data  # a view, nothing copied
     for length in (5, 17):
-        for a, b in zip(sub.stats(length), direct.stats(length), strict=True):
-            np.testing.assert_array_equal(a, b)
+        assert sub.stats(length) is bank.stats(length)  # cached once, by the owner
+        q = np.stack([mts.znorm(series[2][3 : 3 + length, [0, 2]].T[x], 0.4) for x in (0, 1)])
+        q = np.repeat(q[None], 3, axis=0)
+        dims = np.array([0, 2])
+        # the same BMDs as a bank built from those series alone, bit for bit
+        np.testing.assert_array_equal(sub.bmd(q, dims, False), direct.bmd(q, dims, False))
+        np.testing.assert_array_equal(sub.bmd(q, dims, True), direct.bmd(q, dims, True))
+    one = sub.subset(np.array([2]))  # a view of a view: series 6, the owner's statistics
+    assert len(one) == 1 and one.stats(5) is bank.stats(5)

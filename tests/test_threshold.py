@@ -136,3 +136,17 @@ def test_gain_upper_bound_bounds_every_completion():
         assert full <= ub + 1e-12
         if m == 0:
             assert ub == pytest.approx(full, abs=1e-12)  # nothing unknown: exact
+
+
+def test_gain_upper_bounds_owned_uses_each_rows_class():
+    from mtshapelets._kernels.threshold import gain_upper_bound, gain_upper_bounds_owned
+
+    rng = np.random.default_rng(4)
+    d = rng.integers(0, 6, (25, 9)).astype(float)
+    owner = rng.integers(0, 3, 25)
+    ys = rng.random((3, 9)) < 0.4
+    pos, neg = np.array([0.0, 2.0, 5.0]), np.array([3.0, 0.0, 1.0])
+    got = gain_upper_bounds_owned(d, owner, ys, pos, neg)
+    for i in range(25):
+        k = owner[i]
+        assert got[i] == gain_upper_bound(d[i], ys[k], pos[k], neg[k])

@@ -52,43 +52,34 @@ class SeriesBank:
         self.n_dims = d
         self.sigma_min = float(sigma_min)
         self._stats: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self._parent: tuple[SeriesBank, np.ndarray] | None = None
+        self._root: SeriesBank = self
 
     def subset(self, indices: np.ndarray) -> SeriesBank:
-        """Return a bank of the series at ``indices`` that reuses this bank's statistics."""
-        idx = np.asarray(indices, dtype=np.int64)
-        sub = SeriesBank(
-            [
-                self.data[:, o : o + n].T
-                for o, n in zip(self.offsets[idx], self.lengths[idx], strict=True)
-            ],
-            self.sigma_min,
-        )
-        sub._parent = (self, idx)
-        return sub
+        """Return a view of the series at ``indices``: same storage, same statistics.
 
-    def _columns(self, arr: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        return np.ascontiguousarray(
-            np.concatenate(
-                [
-                    arr[:, o : o + n]
-                    for o, n in zip(self.offsets[idx], self.lengths[idx], strict=True)
-                ],
-                axis=1,
-            )
-        )
+        Nothing is copied: the view keeps this bank's ``data`` and selects
+        its ``offsets`` and ``lengths``; window statistics always come from
+        (and are cached in) the bank that owns the storage.
+        """
+        idx = np.asarray(indices, dtype=np.int64)
+        sub = object.__new__(SeriesBank)
+        sub.data = self.data
+        sub.offsets = np.ascontiguousarray(self.offsets[idx])
+        sub.lengths = np.ascontiguousarray(self.lengths[idx])
+        sub.n_dims = self.n_dims
+        sub.sigma_min = self.sigma_min
+        sub._stats = {}
+        sub._root = self._root
+        return sub
 
     def __len__(self) -> int:
         return int(self.lengths.shape[0])
 
     def stats(self, length: int) -> tuple[np.ndarray, np.ndarray]:
-        """``(mean, inv)`` of every window of ``length`` (cached)."""
+        """``(mean, inv)`` of every window of ``length`` (cached by the owning bank)."""
+        if self._root is not self:
+            return self._root.stats(length)
         got = self._stats.get(length)
-        if got is None and self._parent is not None:
-            parent, idx = self._parent
-            mean, inv = parent.stats(length)
-            got = (parent._columns(mean, idx), parent._columns(inv, idx))
-            self._stats[length] = got
         if got is None:
             # a single series (detection) is not worth waking the thread pool
             stats = _ks.bank_stats_serial if len(self) == 1 else _ks.bank_stats

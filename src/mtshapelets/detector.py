@@ -22,14 +22,25 @@ from mtshapelets.detection import detect_shapelet, minima_order
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event, Shapelet
 
-__all__ = ["ShapeletEventDetector", "candidate_lengths", "dimension_subsets"]
+__all__ = ["ShapeletEventDetector", "candidate_lengths", "dimension_subsets", "probe_stages"]
 
 #: candidates per call of the BMD kernel: bounds memory whatever the pruning.
 _CHUNK = 4096
 
-#: from this many training series on, BMDs are computed on a probe third first
-#: and completed only for candidates that can still win (see ``_features``).
+#: from this many training series on, BMDs are computed stage by stage and
+#: completed only for candidates that can still win (see ``_features``).
 _PROBE_MIN = 30
+
+#: the probe cascade: stage 0 holds every ``2**_PROBE_LEVELS``-th series, and
+#: each further stage doubles the series known (see :func:`probe_stages`).
+_PROBE_LEVELS = 4
+
+#: candidates per class scored on all series before the rest (``_scout``)
+_SCOUTS = 3
+
+#: a gain bound must fall this far below the floor to prune: a margin over
+#: rounding, so a candidate that reaches the floor exactly is never dropped
+_GAIN_TOL = 1e-12
 
 _THRESHOLD_KINDS = {
     _kt.KIND_KDE: "kde",
@@ -64,6 +75,25 @@ def dimension_subsets(n_dims: int) -> list[tuple[int, ...]]:
     [(0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2)]
     """
     return [c for r in range(1, n_dims + 1) for c in itertools.combinations(range(n_dims), r)]
+
+
+def probe_stages(n: int, levels: int = _PROBE_LEVELS) -> list[np.ndarray]:
+    """Split ``range(n)`` into the stages of the probe cascade of ``fit``.
+
+    Stage 0 takes every ``2**levels``-th index; stage ``j >= 1`` the indices
+    ``2**(levels - j)`` modulo ``2**(levels - j + 1)``, so each stage doubles
+    the number known and every stage is spread evenly over the episodes.
+
+    Examples
+    --------
+    >>> [s.tolist() for s in probe_stages(10, 2)]
+    [[0, 4, 8], [2, 6], [1, 3, 5, 7, 9]]
+    """
+    i = np.arange(n)
+    out = [i[i % (1 << levels) == 0]]
+    for j in range(1, levels + 1):
+        out.append(i[i % (1 << (levels - j + 1)) == (1 << (levels - j))])
+    return [s for s in out if s.shape[0] > 0]
 
 
 def _check_int(name: str, value: object, minimum: int) -> int:
@@ -105,6 +135,32 @@ class _Best:
     dens: float
     rank: tuple[int, int, int]
     shapelet: Shapelet
+
+
+def _flatten(sets: dict) -> tuple | None:
+    """Candidates of all classes of one step laid end to end.
+
+    Returns ``(order, owner, local, episodes, starts)``: the classes with
+    candidates, each candidate's index into ``order`` and into its own set,
+    and its episode and start; ``None`` when no class has a candidate.
+    """
+    order = [c for c in sets if len(sets[c]) > 0]
+    if not order:
+        return None
+    owner = np.concatenate([np.full(len(sets[c]), k, dtype=np.int64) for k, c in enumerate(order)])
+    local = np.concatenate([np.arange(len(sets[c])) for c in order])
+    eps = np.concatenate([sets[c].episodes for c in order])
+    starts = np.concatenate([sets[c].starts for c in order])
+    return order, owner, local, eps, starts
+
+
+def _gather(
+    bank: SeriesBank, eps: np.ndarray, starts: np.ndarray, dims: np.ndarray, length: int
+) -> np.ndarray:
+    """z-normalised candidates ``(C, k, l)`` at ``starts`` of episodes ``eps``."""
+    mean, inv = bank.stats(length)
+    pos = bank.offsets[eps] + starts
+    return _kw.gather_znorm(bank.data, mean, inv, dims, pos, length)
 
 
 class ShapeletEventDetector(ParamsMixin):
@@ -321,18 +377,18 @@ class ShapeletEventDetector(ParamsMixin):
             bank = SeriesBank(series, sigma_min)
             probe = None
             if len(series) >= _PROBE_MIN:
-                idx = np.arange(0, len(series), 3)
-                rest = np.setdiff1d(np.arange(len(series)), idx)
-                probe = (
-                    idx,
-                    rest,
-                    bank.subset(idx),
-                    bank.subset(rest),
-                )
+                probe = [(idx, bank.subset(idx)) for idx in probe_stages(len(series))]
             y = {c: np.array([c in lab for lab in label_sets]) for c in classes}
             positives = {c: np.flatnonzero(y[c]) for c in classes}
             extrema = bank_extrema(bank, int(self.w_ext)) if use_extrema else None
             best: dict[str, _Best] = {}
+            # gains reached so far per class: candidates that cannot reach
+            # them are pruned (exact, see _features)
+            floors: dict[str, float] = {}
+            # with clustering the candidates are few: collect them all, scout
+            # a first floor per class, then score (_scout); without, stream
+            scout = probe is not None and use_cluster
+            plan = []
             n_candidates = 0
             n_windows = 0
             subsets = dimension_subsets(n_dims)
@@ -356,12 +412,25 @@ class ShapeletEventDetector(ParamsMixin):
                         )
                         sets = dict(zip(sets, clustered, strict=True))
                     n_candidates += sum(len(cs) for cs in sets.values())
-                    self._score(bank, sets, y, dims_t, di, li, euclid, dens_neg, best, probe)
+                    if scout:
+                        plan.append((di, li, dims_t, sets))
+                    else:
+                        self._score(
+                            bank, sets, y, dims_t, di, li, euclid, dens_neg, best, floors, probe
+                        )
                     if progress is not None:
                         progress(
                             f"step {step}/{steps}: dims {dims_t} length {length}, "
                             f"{n_candidates} candidates so far"
                         )
+            if scout:
+                d0s = self._scout(bank, plan, y, euclid, dens_neg, floors, probe)
+                for k, ((di, li, dims_t, sets), d0) in enumerate(zip(plan, d0s, strict=True)):
+                    self._score(
+                        bank, sets, y, dims_t, di, li, euclid, dens_neg, best, floors, probe, d0
+                    )
+                    if progress is not None:
+                        progress(f"scored {k + 1}/{len(plan)}: dims {dims_t} length {lengths[li]}")
         missing = [c for c in classes if c not in best]
         if len(missing) == len(classes):
             raise DataError(
@@ -403,29 +472,91 @@ class ShapeletEventDetector(ParamsMixin):
             )
         return float(value)
 
-    def _score(self, bank, sets, y, dims_t, di, li, euclid, dens_neg, best, probe) -> None:
+    def _scout(self, bank, plan, y, euclid, dens_neg, floors, probe) -> list:
+        """Find a first floor per class before any candidate is scored.
+
+        Every candidate's BMDs to the first probe stage are computed (and
+        returned, one matrix per step of ``plan``, for :meth:`_score` to
+        reuse); per class the ``_SCOUTS`` candidates that split that stage
+        best are scored on all series, and the best gain among them becomes
+        the class's floor.  It is a gain a real candidate reaches, so pruning
+        against it is exact; it only makes the early steps prune as hard as
+        the late ones.
+        """
+        idx0, sub0 = probe[0]
+        picks: dict[str, list[tuple[float, int, int]]] = {}
+        d0s = []
+        for si, (_, _, dims_t, sets) in enumerate(plan):
+            flat = _flatten(sets)
+            if flat is None:
+                d0s.append(None)
+                continue
+            order, owner, _, eps, starts = flat
+            dims = np.array(dims_t, dtype=np.int64)
+            length = sets[order[0]].length
+            d0 = np.empty((owner.shape[0], idx0.shape[0]))
+            for a in range(0, owner.shape[0], _CHUNK):
+                b = min(a + _CHUNK, owner.shape[0])
+                q = _gather(bank, eps[a:b], starts[a:b], dims, length)
+                d0[a:b] = sub0.bmd(q, dims, euclid)
+            d0s.append(d0)
+            for k, c in enumerate(order):
+                rows = np.flatnonzero(owner == k)
+                # pos_rest = neg_rest = 0: the gain of the best split of stage 0
+                g0 = _kt.gain_upper_bounds(np.ascontiguousarray(d0[rows]), y[c][idx0], 0.0, 0.0)
+                top = np.argsort(-g0, kind="stable")[:_SCOUTS]
+                picks.setdefault(c, []).extend((float(g0[t]), si, int(rows[t])) for t in top)
+        chosen: dict[int, list[tuple[str, int]]] = {}  # step -> (class, row)
+        for c, got in picks.items():
+            got.sort(key=lambda t: (-t[0], t[1], t[2]))
+            for _, si, row in got[:_SCOUTS]:
+                chosen.setdefault(si, []).append((c, row))
+        for si, pairs in sorted(chosen.items()):
+            # one BMD call per step for the scouts of every class
+            _, _, dims_t, sets = plan[si]
+            order, _, _, eps, starts = _flatten(sets)
+            rows = np.array([row for _, row in pairs], dtype=np.int64)
+            dims = np.array(dims_t, dtype=np.int64)
+            q = _gather(bank, eps[rows], starts[rows], dims, sets[order[0]].length)
+            dmat = bank.bmd(q, dims, euclid)
+            for c in dict.fromkeys(c for c, _ in pairs):
+                mine = np.array([k for k, (cc, _) in enumerate(pairs) if cc == c])
+                _, gain, _, _ = _kt.train_many(
+                    np.ascontiguousarray(dmat[mine]), y[c], dens_neg, -np.inf
+                )
+                floors[c] = max(floors.get(c, -np.inf), float(gain.max()))
+        return d0s
+
+    def _score(
+        self, bank, sets, y, dims_t, di, li, euclid, dens_neg, best, floors, probe, d0=None
+    ) -> None:
         """Alg. 2 + Alg. 3 for the candidates of one (dims, length), all classes at once.
 
         Candidates of every class are scored in chunks of at most ``_CHUNK``
         (one BMD kernel call each), so memory does not grow with their number.
+        ``d0`` holds their BMDs to the first probe stage when already known.
         """
-        order = [c for c in sets if len(sets[c]) > 0]
-        if not order:
+        flat = _flatten(sets)
+        if flat is None:
             return
-        owner = np.concatenate(
-            [np.full(len(sets[c]), k, dtype=np.int64) for k, c in enumerate(order)]
-        )
-        local = np.concatenate([np.arange(len(sets[c])) for c in order])
-        eps = np.concatenate([sets[c].episodes for c in order])
-        starts = np.concatenate([sets[c].starts for c in order])
+        order, owner, local, eps, starts = flat
         dims = np.array(dims_t, dtype=np.int64)
         length = sets[order[0]].length
-        mean, inv = bank.stats(length)
         for start in range(0, owner.shape[0], _CHUNK):
             stop = min(start + _CHUNK, owner.shape[0])
-            pos = bank.offsets[eps[start:stop]] + starts[start:stop]
-            q = _kw.gather_znorm(bank.data, mean, inv, dims, pos, length)
-            dmat = self._features(bank, q, dims, euclid, owner[start:stop], order, y, best, probe)
+            q = _gather(bank, eps[start:stop], starts[start:stop], dims, length)
+            dmat = self._features(
+                bank,
+                q,
+                dims,
+                euclid,
+                owner[start:stop],
+                order,
+                y,
+                floors,
+                probe,
+                None if d0 is None else d0[start:stop],
+            )
             for k, c in enumerate(order):
                 rows = np.flatnonzero(owner[start:stop] == k)
                 rows = rows[~np.isnan(dmat[rows, 0])]  # NaN: pruned on the probe set
@@ -433,7 +564,7 @@ class ShapeletEventDetector(ParamsMixin):
                     continue
                 # candidates whose best split cannot reach the gain already
                 # found are not given a threshold (exact: they cannot win)
-                floor = best[c].ig if c in best else -np.inf
+                floor = floors.get(c, -np.inf)
                 delta, gain, dens, kind = _kt.train_many(
                     np.ascontiguousarray(dmat[rows]), y[c], dens_neg, floor
                 )
@@ -465,40 +596,59 @@ class ShapeletEventDetector(ParamsMixin):
                     },
                 )
                 best[c] = _Best(g, e, rank, shp)
+                floors[c] = max(floors.get(c, -np.inf), g)
 
     @staticmethod
-    def _features(bank, q, dims, euclid, owner, order, y, best, probe) -> np.ndarray:
+    def _features(bank, q, dims, euclid, owner, order, y, floors, probe, d0=None) -> np.ndarray:
         """Alg. 2: BMD ``(C, N)`` of the candidates ``q`` to every training series.
 
-        With enough series the BMDs are first computed on a probe third of
-        them; a candidate whose gain bound over every possible placement of
-        the remaining series (:func:`~mtshapelets._kernels.threshold.gain_upper_bound`)
-        stays below the gain its class already reached cannot win, and its row
-        is left NaN instead of being completed.  Exact: the model is the same.
+        With enough series the BMDs are computed stage by stage over the
+        :func:`probe_stages` of the series (a sixteenth, another sixteenth,
+        an eighth, a quarter, the last half).  Before each stage, a candidate
+        whose gain bound over every possible placement of the series still unknown
+        (:func:`~mtshapelets._kernels.threshold.gain_upper_bound`) stays below
+        the gain its class already reached cannot win; it is dropped and its
+        row left NaN.  Exact: the model is the same as without the cascade.
+        ``d0``: the BMDs to the first stage, when already known.
         """
-        if probe is None or not best:
+        if probe is None or not floors:
             return bank.bmd(q, dims, euclid)
-        idx, rest, bank_probe, bank_rest = probe
-        d1 = bank_probe.bmd(q, dims, euclid)
-        need = np.ones(q.shape[0], dtype=bool)
-        for k, c in enumerate(order):
-            if c not in best:
-                continue
-            rows = np.flatnonzero(owner == k)
-            if rows.shape[0] == 0:
-                continue
-            yr = y[c][rest]
-            ub = _kt.gain_upper_bounds(
-                np.ascontiguousarray(d1[rows]), y[c][idx], float(yr.sum()), float((~yr).sum())
-            )
-            need[rows[ub < best[c].ig]] = False
-        dmat = np.full((q.shape[0], len(bank)), np.nan)
-        dmat[:, idx] = d1
-        if need.any():
-            keep = np.flatnonzero(need)
-            d2 = bank_rest.bmd(np.ascontiguousarray(q[keep]), dims, euclid)
-            dmat[np.ix_(keep, rest)] = d2
-        dmat[~need] = np.nan
+        n_cand = q.shape[0]
+        dmat = np.full((n_cand, len(bank)), np.nan)
+        need = np.arange(n_cand)
+        known = np.zeros(0, dtype=np.int64)
+        # labels per class of ``order``; classes without a floor never prune
+        has_floor = np.array([c in floors for c in order])
+        floor_of = np.array([floors.get(c, -np.inf) for c in order])
+        y_all = np.array([y[c] for c in order])
+        for s, (idx, sub) in enumerate(probe):
+            if s > 0:
+                unknown = np.ones(len(bank), dtype=bool)
+                unknown[known] = False
+                yu = y_all[:, unknown]
+                cand = need[has_floor[owner[need]]]
+                ub = _kt.gain_upper_bounds_owned(
+                    np.ascontiguousarray(dmat[np.ix_(cand, known)]),
+                    owner[cand],
+                    np.ascontiguousarray(y_all[:, known]),
+                    yu.sum(axis=1).astype(np.float64),
+                    (~yu).sum(axis=1).astype(np.float64),
+                )
+                drop = np.zeros(n_cand, dtype=bool)
+                drop[cand[ub < floor_of[owner[cand]] - _GAIN_TOL]] = True
+                need = need[~drop[need]]
+                if need.shape[0] == 0:
+                    break
+            if s == 0 and d0 is not None:
+                d = d0
+            else:
+                d = sub.bmd(np.ascontiguousarray(q[need]), dims, euclid)
+            dmat[np.ix_(need, idx)] = d
+            known = np.concatenate([known, idx])
+        done = np.zeros(n_cand, dtype=bool)
+        if known.shape[0] == len(bank):
+            done[need] = True
+        dmat[~done] = np.nan
         return dmat
 
     # -------------------------------------------------------------- inference

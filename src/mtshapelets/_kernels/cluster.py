@@ -18,23 +18,26 @@ from mtshapelets._kernels.windows import gather_znorm_serial
 
 
 @njit(**NJIT_REDUCE_FLAGS)
-def dist_to(flat: np.ndarray, rows: np.ndarray, v: np.ndarray, euclid: bool) -> np.ndarray:
-    """Distance of ``flat[rows[i]]`` to ``v`` for every ``i`` (serial: called in a loop)."""
-    n = rows.shape[0]
+def dist_one(r: np.ndarray, v: np.ndarray, euclid: bool) -> float:
+    """Mean absolute (or root mean square) difference of two flat candidates."""
     cells = v.shape[0]
-    out = np.empty(n)
-    for i in range(n):
-        r = flat[rows[i]]
-        s = 0.0
-        if euclid:
-            for j in range(cells):
-                t = r[j] - v[j]
-                s += t * t
-            out[i] = np.sqrt(s / cells)
-        else:
-            for j in range(cells):
-                s += abs(r[j] - v[j])
-            out[i] = s / cells
+    s = 0.0
+    if euclid:
+        for j in range(cells):
+            t = r[j] - v[j]
+            s += t * t
+        return np.sqrt(s / cells)
+    for j in range(cells):
+        s += abs(r[j] - v[j])
+    return s / cells
+
+
+@njit(**NJIT_FLAGS)
+def dist_to(flat: np.ndarray, rows: np.ndarray, v: np.ndarray, euclid: bool) -> np.ndarray:
+    """:func:`dist_one` of ``flat[rows[i]]`` to ``v`` for every ``i`` (serial)."""
+    out = np.empty(rows.shape[0])
+    for i in range(rows.shape[0]):
+        out[i] = dist_one(flat[rows[i]], v, euclid)
     return out
 
 
@@ -50,6 +53,16 @@ def znorm_flat(v: np.ndarray, k: int, sigma_min: float) -> np.ndarray:
     return out
 
 
+#: distances to a centre this close count as a tie for its 1-NN (the lowest
+#: index wins): a cluster of two is symmetric about its centre, and which of
+#: the two is nearer would otherwise depend on the summation order
+TIE = 1e-12
+
+#: absolute slack (in distance units) of the triangle-inequality skip, far
+#: above the rounding of distances of z-normalised windows
+_TRI_SLACK = 1e-9
+
+
 @njit(**NJIT_FLAGS)
 def leader_cluster(
     flat: np.ndarray, k: int, d_max: float, sigma_min: float, euclid: bool
@@ -58,17 +71,28 @@ def leader_cluster(
 
     Returns ``(nn, sizes)``: ``nn[j]`` is the index (into ``flat``) of the
     candidate nearest to centre ``j`` (ties: lowest index), ``sizes[j]`` the
-    number of members that formed centre ``j``.
+    number of members that formed centre ``j``.  Distances within ``TIE`` of
+    the nearest count as ties.
 
     The leader of each round is the first remaining candidate; the centre is
     the z-normalised mean of the remaining candidates within ``d_max`` of the
     leader; every remaining candidate within ``d_max`` of the centre leaves
     the pool, and so does the leader itself (Alg. 6 as printed would loop
     forever if the mean drifted more than ``d_max`` from its leader).
+
+    The 1-NN is searched among all candidates, also those that left the pool
+    in earlier rounds.  Those are mostly skipped without reading them: a
+    candidate that left with centre ``j'`` at distance ``a`` is at least
+    ``dist(centre, centre_j') - a`` from the new centre (both distances are
+    metrics), and when that exceeds the nearest distance found among the
+    pool it cannot be the 1-NN.
     """
     n = flat.shape[0]
     outs = np.arange(n)
+    home = np.full(n, -1, dtype=np.int64)  # centre a candidate left with
+    home_d = np.zeros(n)  # its distance to that centre
     centres = []
+    nn_list = []
     sizes = []
     while outs.shape[0] > 0:
         d_lead = dist_to(flat, outs, flat[outs[0]], euclid)
@@ -80,17 +104,47 @@ def leader_cluster(
                 cnt += 1
         mean /= cnt
         centre = znorm_flat(mean, k, sigma_min)
-        centres.append(centre)
-        sizes.append(cnt)
         d_c = dist_to(flat, outs, centre, euclid)
+        best = np.inf
+        for i in range(outs.shape[0]):
+            best = min(best, d_c[i])
+        j = len(centres)
+        # candidates that left earlier and may be within TIE of the nearest
+        extra_i = []
+        extra_d = []
+        if j > 0:
+            dcc = np.empty(j)
+            for q in range(j):
+                dcc[q] = dist_one(centres[q], centre, euclid)
+            for r in range(n):
+                h = home[r]
+                if h < 0 or dcc[h] - home_d[r] > best + TIE + _TRI_SLACK:
+                    continue
+                d = dist_one(flat[r], centre, euclid)
+                if d <= best + TIE:
+                    extra_i.append(r)
+                    extra_d.append(d)
+                    best = min(best, d)
+        best_i = n
+        for i in range(outs.shape[0]):
+            if d_c[i] <= best + TIE and outs[i] < best_i:
+                best_i = outs[i]
+        for q in range(len(extra_i)):
+            if extra_d[q] <= best + TIE and extra_i[q] < best_i:
+                best_i = extra_i[q]
         keep = d_c > d_max
         keep[0] = False
+        for i in range(outs.shape[0]):
+            if not keep[i]:
+                home[outs[i]] = j
+                home_d[outs[i]] = d_c[i]
         outs = outs[keep]
-    all_rows = np.arange(n)
-    nn = np.empty(len(centres), dtype=np.int64)
-    for j in range(len(centres)):
-        d = dist_to(flat, all_rows, centres[j], euclid)
-        nn[j] = np.argmin(d)
+        centres.append(centre)
+        nn_list.append(best_i)
+        sizes.append(cnt)
+    nn = np.empty(len(nn_list), dtype=np.int64)
+    for j in range(len(nn_list)):
+        nn[j] = nn_list[j]
     return nn, np.array(sizes, dtype=np.int64)
 
 

@@ -455,3 +455,19 @@ def gain_upper_bounds(
     for i in prange(dmat.shape[0]):
         out[i] = gain_upper_bound(dmat[i], y, pos_rest, neg_rest)
     return out
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
+def gain_upper_bounds_owned(
+    dmat: np.ndarray, owner: np.ndarray, ys: np.ndarray, pos_rest: np.ndarray, neg_rest: np.ndarray
+) -> np.ndarray:
+    """:func:`gain_upper_bound` of every row, row ``i`` with the labels of class ``owner[i]``.
+
+    ``ys`` is ``(n_classes, K)`` (labels of the known series per class),
+    ``pos_rest``/``neg_rest`` the unknown positives/negatives per class.
+    """
+    out = np.empty(dmat.shape[0])
+    for i in prange(dmat.shape[0]):
+        k = owner[i]
+        out[i] = gain_upper_bound(dmat[i], ys[k], pos_rest[k], neg_rest[k])
+    return out

@@ -286,7 +286,7 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
     up = np.array([length - back, 0.0, z_up])
     high = np.array([length - back, 0.0, z0])
     return [
-        hold(start, rng.uniform(0.2, 0.9), "idle"),
+        hold(start, rng.uniform(0.6, 1.4), "idle"),
         minimum_jerk(start, hover, rng.uniform(0.9, 1.4), "approach"),
         cruise(hover, down, rng.uniform(0.02, 0.04), 0.15, "descend"),
         hold(down, rng.uniform(0.0, 0.2), "dwell"),
@@ -295,7 +295,7 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
         minimum_jerk(end, up, rng.uniform(0.5, 0.9), "release"),
         minimum_jerk(up, high, rng.uniform(1.0, 1.5), "lift"),
         minimum_jerk(high, start, rng.uniform(1.8, 2.8), "retreat"),
-        hold(start, rng.uniform(0.2, 0.6), "rest"),
+        hold(start, rng.uniform(0.1, 0.4), "rest"),
     ]
 
 
