@@ -29,14 +29,42 @@ _OPTIONS: dict[str, str] = {
 }
 
 
-def positive_int(text: str) -> int:
-    """Parse an integer >= 1 (an argparse ``type``)."""
+def _int(text: str, minimum: int, what: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    if value < minimum:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """Parse an integer >= 1 (an argparse ``type``)."""
+    return _int(text, 1, "a positive integer")
+
+
+def nonnegative_int(text: str) -> int:
+    """Parse an integer >= 0, e.g. a seed (an argparse ``type``)."""
+    return _int(text, 0, "a non-negative integer")
+
+
+def folds_arg(text: str) -> int:
+    """Parse a number of folds >= 2 (an argparse ``type``)."""
+    value = positive_int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"needs at least 2 folds, got {text!r}")
+    return value
+
+
+def fraction_arg(text: str) -> float:
+    """Parse a number strictly between 0 and 1 (an argparse ``type``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number between 0 and 1, got {text!r}")
     return value
 
 

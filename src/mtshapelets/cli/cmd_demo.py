@@ -18,8 +18,7 @@ import time
 from pathlib import Path
 
 from mtshapelets.cli._common import stderr_progress
-from mtshapelets.cli._params import positive_int
-from mtshapelets.cli.cmd_report import folds_arg, seed_arg
+from mtshapelets.cli._params import folds_arg, nonnegative_int, positive_int
 
 HELP = "simulate the default data set, cross-validate, print Table I, write the report"
 
@@ -52,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--seed",
-        type=seed_arg,
+        type=nonnegative_int,
         default=0,
         metavar="S",
         help="seed of the simulation and the splits (default 0)",

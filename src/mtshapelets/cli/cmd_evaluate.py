@@ -13,46 +13,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from mtshapelets.cli._params import add_learning_arguments, learning_params, positive_int
+from mtshapelets.cli._params import (
+    add_learning_arguments,
+    folds_arg,
+    fraction_arg,
+    learning_params,
+    nonnegative_int,
+)
 
 HELP = "cross-validate event detection on a data set and print Table I"
-
-
-def _folds(text: str) -> int:
-    value = positive_int(text)
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"needs at least 2 folds, got {text!r}")
-    return value
-
-
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not 0.0 < value < 1.0:
-        raise argparse.ArgumentTypeError(f"expected a number between 0 and 1, got {text!r}")
-    return value
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -61,22 +30,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     split = parser.add_mutually_exclusive_group()
     split.add_argument(
         "--folds",
-        type=_folds,
+        type=folds_arg,
         metavar="K",
         help="k-fold cross-validation over shuffled episodes (default 10)",
     )
     split.add_argument(
         "--train-fraction",
-        type=_fraction,
+        type=fraction_arg,
         metavar="F",
         help="instead of folds: one split with this share of episodes for training",
     )
     parser.add_argument(
-        "--seed", type=_seed, default=0, metavar="S", help="seed of the shuffle (default 0)"
+        "--seed",
+        type=nonnegative_int,
+        default=0,
+        metavar="S",
+        help="seed of the shuffle (default 0)",
     )
     parser.add_argument(
         "--min-class-episodes",
-        type=_count,
+        type=nonnegative_int,
         default=3,
         metavar="N",
         help="with --train-fraction: each class is in at least N training episodes "

@@ -15,28 +15,14 @@ import sys
 from pathlib import Path
 
 from mtshapelets.cli._common import load_dataset, stderr_progress
-from mtshapelets.cli._params import add_learning_arguments, learning_params, positive_int
+from mtshapelets.cli._params import (
+    add_learning_arguments,
+    folds_arg,
+    learning_params,
+    nonnegative_int,
+)
 
 HELP = "write an HTML/Markdown report: data summary, Table I, Table II, figures"
-
-
-def folds_arg(text: str) -> int:
-    """Parse a number of folds >= 2 (an argparse ``type``)."""
-    value = positive_int(text)
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"needs at least 2 folds, got {text!r}")
-    return value
-
-
-def seed_arg(text: str) -> int:
-    """Parse a non-negative integer seed (an argparse ``type``)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -51,7 +37,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="folds of the cross-validation of Table I (default 10)",
     )
     parser.add_argument(
-        "--seed", type=seed_arg, default=0, metavar="S", help="seed of the splits (default 0)"
+        "--seed",
+        type=nonnegative_int,
+        default=0,
+        metavar="S",
+        help="seed of the splits (default 0)",
     )
     parser.add_argument(
         "--table2",

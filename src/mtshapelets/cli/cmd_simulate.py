@@ -5,27 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from mtshapelets.cli._params import nonnegative_int, positive_int
+
 HELP = "simulate robot wiping episodes with labelled contact events and write them as db.csv"
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,13 +15,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("output", metavar="OUT.csv", help="where to write the data set (db.csv)")
     parser.add_argument(
         "--episodes",
-        type=_positive_int,
+        type=positive_int,
         default=460,
         metavar="N",
         help="number of episodes (default 460: the composition of the paper's Table I)",
     )
     parser.add_argument(
-        "--seed", type=_seed, default=0, metavar="S", help="random seed (default 0)"
+        "--seed", type=nonnegative_int, default=0, metavar="S", help="random seed (default 0)"
     )
     parser.add_argument(
         "--gallery",

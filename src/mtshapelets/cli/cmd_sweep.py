@@ -15,8 +15,13 @@ import sys
 from pathlib import Path
 
 from mtshapelets.cli._common import load_dataset, stderr_progress, write_json
-from mtshapelets.cli._params import add_learning_arguments, learning_params, positive_int
-from mtshapelets.cli.cmd_report import folds_arg, seed_arg
+from mtshapelets.cli._params import (
+    add_learning_arguments,
+    folds_arg,
+    learning_params,
+    nonnegative_int,
+    positive_int,
+)
 
 HELP = "cross-validate a grid of learning parameters (in parallel, locally or on Dask)"
 
@@ -58,7 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="folds of the cross-validation (default 10)",
     )
     parser.add_argument(
-        "--seed", type=seed_arg, default=0, metavar="S", help="seed of the split (default 0)"
+        "--seed", type=nonnegative_int, default=0, metavar="S", help="seed of the split (default 0)"
     )
     parser.add_argument(
         "--backend",

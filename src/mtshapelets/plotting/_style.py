@@ -121,3 +121,15 @@ def default_dim_names(n_dims: int) -> tuple[str, ...]:
     if n_dims == 3:
         return ("x", "y", "z")
     return tuple(f"d{k}" for k in range(n_dims))
+
+
+def fitted_shapelet(detector: Any, label: str, who: str) -> Any:
+    """Return the shapelet of ``label`` of a fitted ``detector`` (``who`` names the caller)."""
+    shapelets = getattr(detector, "shapelets_", None)
+    if shapelets is None:
+        raise ValueError(f"{who} needs a fitted detector (call fit() or load() first)")
+    if label not in shapelets:
+        raise ValueError(
+            f"the model has no shapelet for {label!r}; it has {', '.join(sorted(shapelets))}"
+        )
+    return shapelets[label]

@@ -13,6 +13,7 @@ from mtshapelets.plotting._style import (
     channel_colors,
     default_dim_names,
     finish,
+    fitted_shapelet,
     new_figure,
 )
 
@@ -127,20 +128,13 @@ def plot_detection(
     from mtshapelets.detection import detect_shapelet
     from mtshapelets.distance import distance_profile
 
-    shapelets = getattr(detector, "shapelets_", None)
-    if shapelets is None:
-        raise ValueError("plot_detection needs a fitted detector (call fit() or load() first)")
-    if label not in shapelets:
-        raise ValueError(
-            f"the model has no shapelet for {label!r}; it has {', '.join(sorted(shapelets))}"
-        )
+    shp = fitted_shapelet(detector, label, "plot_detection")
     t = np.asarray(series, dtype=np.float64)
     if t.ndim != 2:
         raise ValueError(f"series must have shape (n, D), got {t.shape}")
     names = tuple(dim_names) if dim_names is not None else default_dim_names(t.shape[1])
     if len(names) != t.shape[1]:
         raise ValueError(f"{len(names)} dim_names for a series with {t.shape[1]} dimensions")
-    shp = shapelets[label]
     length = shp.length
     if t.shape[0] < length:
         raise ValueError(

@@ -8,7 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from mtshapelets.plotting._style import CLASS_COLOR, NEGATIVE_COLOR, finish, new_figure
+from mtshapelets.plotting._style import (
+    CLASS_COLOR,
+    NEGATIVE_COLOR,
+    finish,
+    fitted_shapelet,
+    new_figure,
+)
 
 __all__ = ["plot_threshold", "threshold_curves"]
 
@@ -164,13 +170,7 @@ def plot_threshold(
     >>> fig.mts_data["delta"] == det.shapelets_["bump"].delta
     True
     """
-    shapelets = getattr(detector, "shapelets_", None)
-    if shapelets is None:
-        raise ValueError("plot_threshold needs a fitted detector (call fit() or load() first)")
-    if label not in shapelets:
-        raise ValueError(
-            f"the model has no shapelet for {label!r}; it has {', '.join(sorted(shapelets))}"
-        )
+    shp = fitted_shapelet(detector, label, "plot_threshold")
     series = list(series)
     label_sets = [frozenset(lab) for lab in labels]
     if len(series) != len(label_sets):
@@ -178,7 +178,6 @@ def plot_threshold(
     k = list(detector.classes_).index(label)
     bmd = detector.transform(series)[:, k]
     contains = np.array([label in lab for lab in label_sets], dtype=bool)
-    shp = shapelets[label]
     delta = float(shp.delta)
     curves = threshold_curves(bmd, contains, cover=(delta,))
     finite = np.isfinite(bmd)
