@@ -88,28 +88,52 @@ def leader_cluster(
     pool it cannot be the 1-NN.
     """
     n = flat.shape[0]
-    outs = np.arange(n)
+    cells = flat.shape[1]
+    outs = np.arange(n)  # the pool, in index order
     home = np.full(n, -1, dtype=np.int64)  # centre a candidate left with
     home_d = np.zeros(n)  # its distance to that centre
     centres = []
     nn_list = []
     sizes = []
-    while outs.shape[0] > 0:
-        d_lead = dist_to(flat, outs, flat[outs[0]], euclid)
-        mean = np.zeros(flat.shape[1])
-        cnt = 0
-        for i in range(outs.shape[0]):
-            if d_lead[i] <= d_max:
-                mean += flat[outs[i]]
-                cnt += 1
-        mean /= cnt
-        centre = znorm_flat(mean, k, sigma_min)
-        d_c = dist_to(flat, outs, centre, euclid)
-        best = np.inf
-        for i in range(outs.shape[0]):
-            best = min(best, d_c[i])
+    acc = np.zeros(cells)  # sum of the next centre's members
+    cnt = 0
+    for i in range(n):  # round 0: the leader is candidate 0
+        if dist_one(flat[i], flat[0], euclid) <= d_max:
+            acc += flat[i]
+            cnt += 1
+    while True:
+        centre = znorm_flat(acc / cnt, k, sigma_min)
         j = len(centres)
-        # candidates that left earlier and may be within TIE of the nearest
+        sizes.append(cnt)
+        acc[:] = 0.0
+        cnt = 0
+        # one pass over the pool: the distance to this centre decides who
+        # leaves (the leader always does); for those who stay, the distance
+        # to the next leader (the first who stays) already forms the next mean
+        d_pool = np.empty(outs.shape[0])
+        stay = np.empty(outs.shape[0], dtype=np.int64)
+        m = 0
+        nxt = -1
+        for t in range(outs.shape[0]):
+            i = outs[t]
+            row = flat[i]
+            d = dist_one(row, centre, euclid)
+            d_pool[t] = d
+            if t == 0 or d <= d_max:
+                home[i] = j
+                home_d[i] = d
+                continue
+            stay[m] = i
+            m += 1
+            if nxt < 0:
+                nxt = i
+            if dist_one(row, flat[nxt], euclid) <= d_max:
+                acc += row
+                cnt += 1
+        best = np.inf
+        for t in range(outs.shape[0]):
+            best = min(best, d_pool[t])
+        # candidates that left in earlier rounds and may be within TIE of the nearest
         extra_i = []
         extra_d = []
         if j > 0:
@@ -118,7 +142,7 @@ def leader_cluster(
                 dcc[q] = dist_one(centres[q], centre, euclid)
             for r in range(n):
                 h = home[r]
-                if h < 0 or dcc[h] - home_d[r] > best + TIE + _TRI_SLACK:
+                if h < 0 or h == j or dcc[h] - home_d[r] > best + TIE + _TRI_SLACK:
                     continue
                 d = dist_one(flat[r], centre, euclid)
                 if d <= best + TIE:
@@ -126,22 +150,17 @@ def leader_cluster(
                     extra_d.append(d)
                     best = min(best, d)
         best_i = n
-        for i in range(outs.shape[0]):
-            if d_c[i] <= best + TIE and outs[i] < best_i:
-                best_i = outs[i]
+        for t in range(outs.shape[0]):
+            if d_pool[t] <= best + TIE and outs[t] < best_i:
+                best_i = outs[t]
         for q in range(len(extra_i)):
             if extra_d[q] <= best + TIE and extra_i[q] < best_i:
                 best_i = extra_i[q]
-        keep = d_c > d_max
-        keep[0] = False
-        for i in range(outs.shape[0]):
-            if not keep[i]:
-                home[outs[i]] = j
-                home_d[outs[i]] = d_c[i]
-        outs = outs[keep]
         centres.append(centre)
         nn_list.append(best_i)
-        sizes.append(cnt)
+        if m == 0:
+            break
+        outs = stay[:m].copy()
     nn = np.empty(len(nn_list), dtype=np.int64)
     for j in range(len(nn_list)):
         nn[j] = nn_list[j]
