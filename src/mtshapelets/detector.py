@@ -326,7 +326,10 @@ class ShapeletEventDetector(ParamsMixin):
         dim_names : sequence of str, optional
             Names of the dimensions, stored as ``dim_names_``.
         progress : callable, optional
-            Called with a short message after each (dimensions, length) step.
+            Called with a short message after each (dimensions, length) step
+            (with clustering and 30 or more series: once when its candidates are
+            ready, ``step k/n``,
+            and once when they are scored, ``scored k/n``).
 
         Returns
         -------
