@@ -328,8 +328,7 @@ class ShapeletEventDetector(ParamsMixin):
         progress : callable, optional
             Called with a short message after each (dimensions, length) step
             (with clustering and 30 or more series: once when its candidates are
-            ready, ``step k/n``,
-            and once when they are scored, ``scored k/n``).
+            ready, ``step k/n``, and once when they are scored, ``scored k/n``).
 
         Returns
         -------
