@@ -502,12 +502,15 @@ class ShapeletEventDetector(ParamsMixin):
                 q = _gather(bank, eps[a:b], starts[a:b], dims, length)
                 d0[a:b] = sub0.bmd(q, dims, euclid)
             d0s.append(d0)
+            # nothing left unknown: the gain of each candidate's best split of stage 0
+            none_rest = np.zeros(len(order))
+            g0 = _kt.gain_upper_bounds_owned(
+                d0, owner, np.array([y[c][idx0] for c in order]), none_rest, none_rest
+            )
             for k, c in enumerate(order):
                 rows = np.flatnonzero(owner == k)
-                # pos_rest = neg_rest = 0: the gain of the best split of stage 0
-                g0 = _kt.gain_upper_bounds(np.ascontiguousarray(d0[rows]), y[c][idx0], 0.0, 0.0)
-                top = np.argsort(-g0, kind="stable")[:_SCOUTS]
-                picks.setdefault(c, []).extend((float(g0[t]), si, int(rows[t])) for t in top)
+                top = rows[np.argsort(-g0[rows], kind="stable")[:_SCOUTS]]
+                picks.setdefault(c, []).extend((float(g0[t]), si, int(t)) for t in top)
         chosen: dict[int, list[tuple[str, int]]] = {}  # step -> (class, row)
         for c, got in picks.items():
             got.sort(key=lambda t: (-t[0], t[1], t[2]))

@@ -33,15 +33,6 @@ def dist_one(r: np.ndarray, v: np.ndarray, euclid: bool) -> float:
 
 
 @njit(**NJIT_FLAGS)
-def dist_to(flat: np.ndarray, rows: np.ndarray, v: np.ndarray, euclid: bool) -> np.ndarray:
-    """:func:`dist_one` of ``flat[rows[i]]`` to ``v`` for every ``i`` (serial)."""
-    out = np.empty(rows.shape[0])
-    for i in range(rows.shape[0]):
-        out[i] = dist_one(flat[rows[i]], v, euclid)
-    return out
-
-
-@njit(**NJIT_FLAGS)
 def znorm_flat(v: np.ndarray, k: int, sigma_min: float) -> np.ndarray:
     """z-normalise each of the ``k`` channels of a flat candidate."""
     length = v.shape[0] // k

@@ -447,17 +447,6 @@ def gain_upper_bound(d: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: fl
 
 
 @njit(**NJIT_PARALLEL_FLAGS)
-def gain_upper_bounds(
-    dmat: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: float
-) -> np.ndarray:
-    """:func:`gain_upper_bound` for every row of ``dmat``."""
-    out = np.empty(dmat.shape[0])
-    for i in prange(dmat.shape[0]):
-        out[i] = gain_upper_bound(dmat[i], y, pos_rest, neg_rest)
-    return out
-
-
-@njit(**NJIT_PARALLEL_FLAGS)
 def gain_upper_bounds_owned(
     dmat: np.ndarray, owner: np.ndarray, ys: np.ndarray, pos_rest: np.ndarray, neg_rest: np.ndarray
 ) -> np.ndarray:
