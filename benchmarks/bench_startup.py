@@ -16,6 +16,14 @@ Both runs share a fresh ``NUMBA_CACHE_DIR``, so the first is a cold start
 time after that.  With ``quick`` the default cache location is used (no cold
 compile; the two runs only prove the plumbing).
 
+The reference, measured in the same run with the same interpreter and
+environment: a script that imports numpy and numba and calls one cached
+``njit(cache=True)`` function (also run twice on a fresh cache; the second
+run counts).  That is the least any numba program pays before its first
+compiled call: the imports, numba's one-time target set-up and one cache
+load.  The row "above bare numba" is the second run's ``learning`` minus
+the reference: what this library adds on top.
+
 Acceptance (issue 4): the second run starts learning within 2 s.
 """
 
@@ -44,12 +52,15 @@ def _command() -> list[str]:
     return [sys.executable, "-m", "mtshapelets.cli.main"]
 
 
-def time_cli_run(args: list[str], env: dict[str, str], timeout: float = 600.0) -> dict[str, Any]:
-    """Run ``mtshapelets ARGS``; return arrival times of its progress lines and the exit."""
+def time_cli_run(
+    args: list[str], env: dict[str, str], timeout: float = 600.0,
+    command: list[str] | None = None,
+) -> dict[str, Any]:
+    """Run ``mtshapelets ARGS`` (or ``command ARGS``); arrival times of its progress lines."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(
-        [*_command(), *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-        env=env, bufsize=1,
+        [*(command or _command()), *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        text=True, env=env, bufsize=1,
     )
     lines: list[tuple[float, str]] = []
 
@@ -78,6 +89,35 @@ def time_cli_run(args: list[str], env: dict[str, str], timeout: float = 600.0) -
     }
 
 
+#: The reference program: numpy + numba imported, one cached njit call, then a line.
+_BARE_NUMBA = """\
+import sys
+import numpy as np
+import numba
+
+@numba.njit(cache=True)
+def total(a):
+    s = 0.0
+    for v in a:
+        s += v
+    return s
+
+total(np.ones(3))
+print("step 1/1 called", file=sys.stderr, flush=True)
+"""
+
+
+def time_bare_numba(work: Path, env: dict[str, str]) -> dict[str, Any]:
+    """Second run of :data:`_BARE_NUMBA` on its own fresh cache (the first compiles)."""
+    script = work / "bare_numba.py"
+    script.write_text(_BARE_NUMBA)
+    env = dict(env, NUMBA_CACHE_DIR=str(work / "bare-cache"))
+    result: dict[str, Any] = {}
+    for _ in (1, 2):
+        result = time_cli_run([str(script)], env, command=[sys.executable])
+    return result
+
+
 def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     """Two ``mtshapelets fit`` runs in fresh processes; ``{"figures", "rows"}``."""
     from mtshapelets.io.dbcsv import save_db_csv
@@ -102,13 +142,15 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
             sum(1 for _ in (work / "numba-cache").rglob("*.nbc"))
             if (work / "numba-cache").exists() else None
         )
+        log("startup: bare numba reference (numpy + numba, one cached njit call), 2 runs")
+        bare = time_bare_numba(work, dict(os.environ))
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
     first, second = runs
     ok_runs = all(r["returncode"] == 0 for r in runs)
     figures = {"cache": cache, "first": first, "second": second, "cache_files": cache_files,
-               "command": _command()}
+               "command": _command(), "bare_numba": bare}
     rows = []
     for name, r in (("first run", first), ("second run", second)):
         if r["returncode"] != 0:
@@ -127,4 +169,15 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
             f"exit {fmt_s(r['total_s'])}", target, ok=ok))
     if ok_runs and cache_files is not None:
         rows.append(row(NAME, "numba cache files written by run 1", f"{cache_files}"))
+    if bare["returncode"] == 0 and bare["learning_s"] is not None:
+        rows.append(row(NAME, "reference: bare numba, second run (same run)",
+                        f"first cached call {fmt_s(bare['learning_s'])}"))
+        if second["returncode"] == 0 and second["learning_s"] is not None:
+            rows.append(row(NAME, "second run learning, above bare numba",
+                            f"{fmt_s(second['learning_s'] - bare['learning_s'])} "
+                            f"({second['learning_s'] / bare['learning_s']:.2f}x)"))
+    else:
+        rows.append(row(NAME, "reference: bare numba",
+                        f"exit {bare['returncode']}: {' | '.join(bare['stderr_tail'])[:100]}",
+                        status="error"))
     return {"figures": figures, "rows": rows}

@@ -92,6 +92,22 @@ def test_missing_json_directory_fails_before_loading(tmp_path, capsys, fake):
     assert fake == []
 
 
+def test_json_path_that_is_a_directory_fails_before_loading(tmp_path, capsys, fake):
+    code, _, err = run_cli(["evaluate", "db.csv", "--json", str(tmp_path)], capsys)
+    assert code == 2 and "output path is a directory" in err
+    assert len(err.strip().splitlines()) == 1
+    assert fake == []
+
+
+def test_quiet_prints_no_progress_but_the_table(tmp_path, capsys, fake):
+    out_json = tmp_path / "res.json"
+    argv = ["evaluate", "my.csv", "--folds", "3", "-q", "--json", str(out_json)]
+    code, out, err = run_cli(argv, capsys)
+    assert code == 0 and err == ""
+    assert out.splitlines()[0].split()[:3] == ["label", "number", "prec"]
+    assert json.loads(out_json.read_text())["split"] == {"folds": 3, "seed": 0}
+
+
 def test_too_many_folds_is_a_one_line_error(tmp_path, capsys, fake):
     out_json = tmp_path / "out.json"
     code, out, err = run_cli(

@@ -303,6 +303,13 @@ def test_rate_inferred_median_with_jitter(tmp_path):
     assert abs(ds.rate - 25.0) < 0.05
 
 
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 7, 100, 101])
+def test_median_equals_numpy(n):
+    rng = np.random.default_rng(n)
+    for x in (rng.normal(size=n), np.full(n, 0.04), rng.integers(0, 3, n) * 0.01 + 0.04):
+        assert dbcsv._median(x) == float(np.median(x))
+
+
 def test_rate_falls_back_to_25_hz_with_single_samples(tmp_path):
     ds = _load_rows(
         tmp_path, _row("[3.0]", "[1.0]", "[2.0]", "[3.0]"), _row("[0.5]", *["[0.0]"] * 3)

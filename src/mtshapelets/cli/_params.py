@@ -98,6 +98,11 @@ def _n_jobs(text: str) -> int:
     return value
 
 
+def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``-q/--quiet`` (no progress lines on stderr; results and errors still print)."""
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+
+
 def add_learning_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--sl-max --n-lengths --d-max --sigma-min --w-ext --pruning`` and friends.
 

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from mtshapelets.cli._common import stderr_progress
-from mtshapelets.cli._params import folds_arg, nonnegative_int, positive_int
+from mtshapelets.cli._params import add_quiet_argument, folds_arg, nonnegative_int, positive_int
 
 HELP = "simulate the default data set, cross-validate, print Table I, write the report"
 
@@ -71,7 +71,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "all (the seven rows that finish; the no-clustering rows take "
         "minutes to hours), full (all eight), off",
     )
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    add_quiet_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:

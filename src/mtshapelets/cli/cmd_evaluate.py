@@ -1,6 +1,7 @@
 """``mtshapelets evaluate``: cross-validated event detection (Table I).
 
-Prints the per-class table on stdout, one progress line per fold on stderr,
+Prints the per-class table on stdout, one progress line per fold on stderr
+(none with ``-q``),
 and with ``--json OUT`` writes the SPEC §5.1 document (only when everything
 succeeded; the file appears whole or not at all).
 """
@@ -10,11 +11,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 from typing import Any
 
+from mtshapelets.cli._common import check_output_path
 from mtshapelets.cli._params import (
     add_learning_arguments,
+    add_quiet_argument,
     folds_arg,
     fraction_arg,
     learning_params,
@@ -64,6 +66,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--json", metavar="OUT", help="also write the results as JSON (SPEC §5.1) to OUT"
     )
+    add_quiet_argument(parser)
     add_learning_arguments(parser)
 
 
@@ -90,11 +93,11 @@ def run(args: argparse.Namespace) -> int:
     from mtshapelets.evaluation import cross_validate
 
     if args.json is not None:
-        out_dir = Path(args.json).parent
-        if not out_dir.is_dir():  # fail before the long run, not after it
-            raise FileNotFoundError(f"output directory does not exist: {out_dir}")
+        check_output_path(args.json)  # fail before the long run, not after it
+    progress = None if args.quiet else _progress
     dataset = _load_dataset(args.data)
-    _progress(f"{len(dataset)} episodes, classes {', '.join(dataset.classes) or '(none)'}")
+    if progress:
+        progress(f"{len(dataset)} episodes, classes {', '.join(dataset.classes) or '(none)'}")
     result = cross_validate(
         dataset,
         learning_params(args),
@@ -102,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         train_fraction=args.train_fraction,
         seed=args.seed,
         min_class_episodes=args.min_class_episodes,
-        progress=_progress,
+        progress=progress,
         detector_factory=_detector_factory(),
     )
     sys.stdout.write(result.table(fmt=args.format) + "\n")
@@ -111,5 +114,6 @@ def run(args: argparse.Namespace) -> int:
         doc = json.dumps(result.to_json_dict(), indent=2, allow_nan=False)
         with atomic_open(args.json, "w", encoding="utf-8") as fh:
             fh.write(doc + "\n")
-        _progress(f"wrote {args.json}")
+        if progress:
+            progress(f"wrote {args.json}")
     return 0

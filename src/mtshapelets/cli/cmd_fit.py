@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from mtshapelets.cli._common import check_output_path, load_dataset, stderr_progress
-from mtshapelets.cli._params import add_learning_arguments, learning_params
+from mtshapelets.cli._params import add_learning_arguments, add_quiet_argument, learning_params
 
 HELP = "learn one shapelet per event class from a db.csv file and save the model as JSON"
 
@@ -21,7 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="MODEL.json",
         help="where to write the fitted model",
     )
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    add_quiet_argument(parser)
     add_learning_arguments(parser)
 
 

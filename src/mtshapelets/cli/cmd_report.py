@@ -17,6 +17,7 @@ from pathlib import Path
 from mtshapelets.cli._common import load_dataset, stderr_progress
 from mtshapelets.cli._params import (
     add_learning_arguments,
+    add_quiet_argument,
     folds_arg,
     learning_params,
     nonnegative_int,
@@ -64,7 +65,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--sweep", metavar="SWEEP.json", help="add Fig. 6 from a 'mtshapelets sweep' result"
     )
     parser.add_argument("--title", default="mtshapelets report", help="title of the report")
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    add_quiet_argument(parser)
     add_learning_arguments(parser)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from mtshapelets.cli._params import nonnegative_int, positive_int
+from mtshapelets.cli._params import add_quiet_argument, nonnegative_int, positive_int
 
 HELP = "simulate robot wiping episodes with labelled contact events and write them as db.csv"
 
@@ -28,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="PNG",
         help="also write a figure with one episode per event class (needs matplotlib)",
     )
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    add_quiet_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:

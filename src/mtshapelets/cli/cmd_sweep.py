@@ -17,6 +17,7 @@ from pathlib import Path
 from mtshapelets.cli._common import load_dataset, stderr_progress, write_json
 from mtshapelets.cli._params import (
     add_learning_arguments,
+    add_quiet_argument,
     folds_arg,
     learning_params,
     nonnegative_int,
@@ -90,7 +91,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="where to write sweep.json and sweep.png (default sweep-output)",
     )
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    add_quiet_argument(parser)
     add_learning_arguments(parser)
 
 

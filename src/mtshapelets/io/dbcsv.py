@@ -307,7 +307,7 @@ def _infer_rate(times: list[np.ndarray]) -> float:
     diffs = [d for d in diffs if d.size]
     if not diffs:
         return DEFAULT_RATE_HZ
-    rounded = float(f"{1.0 / float(np.median(np.concatenate(diffs))):.{_RATE_DIGITS}g}")
+    rounded = float(f"{1.0 / _median(np.concatenate(diffs)):.{_RATE_DIGITS}g}")
     if all(_is_uniform(t, rounded) for t in times):
         return rounded
     # Times written as arange(n) / rate for a rate with more digits than the
@@ -319,6 +319,16 @@ def _infer_rate(times: list[np.ndarray]) -> float:
         if abs(cand - rounded) <= 1e-5 * rounded and all(_is_uniform(t, cand) for t in times):
             return cand
     return rounded
+
+
+def _median(x: np.ndarray) -> float:
+    """Return ``np.median(x)`` of a 1-d array without NaNs.
+
+    ``np.median``'s NaN check imports ``numpy.ma``: 20 ms of every command's start-up.
+    """
+    s = np.sort(x)
+    m = s.size // 2
+    return float(s[m]) if s.size % 2 else float((s[m - 1] + s[m]) / 2)
 
 
 def _is_uniform(t: np.ndarray, rate: float) -> bool:
