@@ -1,5 +1,7 @@
 """The fit/detect command line, and hostile input at the command line (issue 2)."""
 
+import contextlib
+import io
 import json
 import os
 import subprocess
@@ -165,3 +167,64 @@ def test_console_script_runs_without_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert not (tmp_path / "PWNED").exists() and not (tmp_path / "m.json").exists()
+
+
+# -- the first-run compile notice --------------------------------------------
+
+
+def test_compile_notice_speaks_only_when_numba_compiles():
+    import io
+
+    import numba
+
+    from mtshapelets.cli._common import compile_notice
+
+    @numba.njit  # a fresh function, no cache: it must compile
+    def _inner(x):
+        return x + 1.0
+
+    @numba.njit
+    def _outer(a):
+        s = 0.0
+        for v in a:
+            s += _inner(v)
+        return s
+
+    out = io.StringIO()
+    with compile_notice(out) as tally:
+        assert _outer(np.ones(3)) == 6.0
+    lines = out.getvalue().splitlines()
+    assert lines[0].startswith("compiling the numba kernels")
+    assert tally["kernels"] == 1  # _inner compiles inside _outer: one top-level kernel
+    assert lines[1] == f"compiled 1 kernel in {tally['seconds']:.1f} s" and len(lines) == 2
+    again = io.StringIO()
+    with compile_notice(again) as tally2:
+        _outer(np.ones(4))  # compiled already: nothing to say
+    assert again.getvalue() == "" and tally2 == {"kernels": 0, "seconds": 0.0}
+
+
+class _Tty(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_cli_tells_an_interactive_user_about_compiling(monkeypatch, data_csv, tmp_path):
+    import mtshapelets.cli._common as common
+
+    calls = []
+
+    @contextlib.contextmanager
+    def fake_notice(stream=None):
+        calls.append(stream)
+        yield {"kernels": 0, "seconds": 0.0}
+
+    monkeypatch.setattr(common, "compile_notice", fake_notice)
+    model = tmp_path / "m.json"
+    monkeypatch.setattr(sys, "stderr", io.StringIO())  # a pipe or a log: no notice
+    assert main(["fit", str(data_csv), "-o", str(model), *SMALL]) == 0
+    assert calls == []
+    monkeypatch.setattr(sys, "stderr", _Tty())
+    assert main(["fit", str(data_csv), "-o", str(model), "-q", *SMALL]) == 0
+    assert calls == []  # -q: quiet
+    assert main(["fit", str(data_csv), "-o", str(model), *SMALL]) == 0
+    assert calls == [None]

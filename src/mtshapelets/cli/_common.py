@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from mtshapelets._atomic import atomic_open
 
@@ -23,6 +24,58 @@ def stderr_progress(quiet: bool = False) -> Callable[[str], None] | None:
         sys.stderr.flush()
 
     return report
+
+
+@contextlib.contextmanager
+def compile_notice(stream: TextIO | None = None) -> Iterator[dict[str, float]]:
+    """Say on ``stream`` (stderr) when numba compiles instead of loading its cache.
+
+    The first run after installing or upgrading compiles the kernels (about
+    a minute); without a word it looks like a hang.  numba's
+    ``"numba:compile"`` event fires only on a cache miss, so a cached run
+    prints nothing.  Prints one line when the first kernel starts compiling
+    and one with the count and time when the block ends.  Yields the tally
+    ``{"kernels": n, "seconds": s}`` (top-level compilations only).
+
+    Examples
+    --------
+    >>> import io
+    >>> out = io.StringIO()
+    >>> with compile_notice(out) as tally:
+    ...     pass
+    >>> tally["kernels"], out.getvalue()
+    (0, '')
+    """
+    from numba.core import event
+
+    stream = sys.stderr if stream is None else stream
+    tally = {"kernels": 0, "seconds": 0.0}
+    state = {"depth": 0, "t0": 0.0}
+
+    class _Notice(event.Listener):
+        def on_start(self, ev: Any) -> None:
+            if state["depth"] == 0:
+                if tally["kernels"] == 0:
+                    stream.write(
+                        "compiling the numba kernels (first run after installing or "
+                        "upgrading: about a minute; cached for later runs) ...\n"
+                    )
+                    stream.flush()
+                state["t0"] = time.perf_counter()
+            state["depth"] += 1
+
+        def on_end(self, ev: Any) -> None:
+            state["depth"] -= 1
+            if state["depth"] == 0:
+                tally["kernels"] += 1
+                tally["seconds"] += time.perf_counter() - state["t0"]
+
+    with event.install_listener("numba:compile", _Notice()):
+        yield tally
+    if tally["kernels"]:
+        n = tally["kernels"]
+        stream.write(f"compiled {n} kernel{'s' if n > 1 else ''} in {tally['seconds']:.1f} s\n")
+        stream.flush()
 
 
 def load_dataset(path: str):

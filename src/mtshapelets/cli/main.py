@@ -68,7 +68,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args._run(args) or 0)
+        # an interactive user is told why the first run after an install
+        # pauses; logs, pipes and -q stay as they are
+        if getattr(args, "quiet", False) or not sys.stderr.isatty():
+            return int(args._run(args) or 0)
+        from mtshapelets.cli._common import compile_notice
+
+        with compile_notice():
+            return int(args._run(args) or 0)
     except KeyboardInterrupt:
         sys.stderr.write("mtshapelets: interrupted\n")
         return 130
