@@ -23,8 +23,8 @@ environment, interleaved with the cached runs: a script that imports numpy
 and numba and calls one cached ``njit(cache=True)`` function (compiled once
 on its own fresh cache first).  That is the least any numba program pays
 before its first compiled call: the imports, numba's one-time target set-up
-and one cache load.  The row "above bare numba" is the best cached run's ``learning``
-minus the best reference: what this library adds on top.
+and one cache load.  The row "above bare numba" is the best cached run's
+``learning`` minus the best reference: what this library adds on top.
 
 Acceptance (issue 4): a run after the first starts learning within 2 s.
 """
@@ -124,6 +124,10 @@ def _best(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return min(ok, key=lambda r: r["learning_s"]) if ok else runs[0]
 
 
+def _exit_text(r: dict[str, Any]) -> str:
+    return f"exit {r['returncode']}: {' | '.join(r['stderr_tail'])[:100]}"
+
+
 def _spread(runs: list[dict[str, Any]]) -> str:
     return " / ".join(fmt_s(r["learning_s"]) for r in runs)
 
@@ -172,10 +176,7 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     rows = []
     failed = [r for r in [first, *later] if r["returncode"] != 0]
     if failed:
-        r = failed[0]
-        rows.append(row(NAME, "mtshapelets fit",
-                        f"exit {r['returncode']}: {' | '.join(r['stderr_tail'])[:100]}",
-                        status="error"))
+        rows.append(row(NAME, "mtshapelets fit", _exit_text(failed[0]), status="error"))
         return {"figures": figures, "rows": rows}
     rows.append(row(
         NAME, f"mtshapelets fit, first run ({cache})",
@@ -198,7 +199,5 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
                         f"{fmt_s(second['learning_s'] - bare_best['learning_s'])} "
                         f"({second['learning_s'] / bare_best['learning_s']:.2f}x)"))
     else:
-        rows.append(row(NAME, "reference: bare numba",
-                        f"exit {bare_best['returncode']}: "
-                        f"{' | '.join(bare_best['stderr_tail'])[:100]}", status="error"))
+        rows.append(row(NAME, "reference: bare numba", _exit_text(bare_best), status="error"))
     return {"figures": figures, "rows": rows}

@@ -59,13 +59,7 @@ def folds_arg(text: str) -> int:
 
 def fraction_arg(text: str) -> float:
     """Parse a number strictly between 0 and 1 (an argparse ``type``)."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not 0.0 < value < 1.0:
-        raise argparse.ArgumentTypeError(f"expected a number between 0 and 1, got {text!r}")
-    return value
+    return _float(text, lambda v: 0.0 < v < 1.0, "a number between 0 and 1")
 
 
 def _float(text: str, ok: Callable[[float], bool], what: str) -> float:

@@ -9,6 +9,7 @@ exit with status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import sys
 from collections.abc import Sequence
@@ -61,6 +62,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _compile_notice() -> contextlib.AbstractContextManager:
+    from mtshapelets.cli._common import compile_notice
+
+    return compile_notice()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     from mtshapelets.errors import MtsError
@@ -70,11 +77,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         # an interactive user is told why the first run after an install
         # pauses; logs, pipes and -q stay as they are
-        if getattr(args, "quiet", False) or not sys.stderr.isatty():
-            return int(args._run(args) or 0)
-        from mtshapelets.cli._common import compile_notice
-
-        with compile_notice():
+        quiet = getattr(args, "quiet", False) or not sys.stderr.isatty()
+        with contextlib.nullcontext() if quiet else _compile_notice():
             return int(args._run(args) or 0)
     except KeyboardInterrupt:
         sys.stderr.write("mtshapelets: interrupted\n")
