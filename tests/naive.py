@@ -150,3 +150,24 @@ def leader_cluster(cands, d_max, sigma_min, metric="manhattan"):
 
 def relative_minima(d, order):
     return argrelmin(np.asarray(d, dtype=float), order=order)[0]
+
+
+def window_mean_std(x, length):
+    """Mean and population std of every window, one window at a time.
+
+    Plain Python floats summed in sample order: the arithmetic the kernels
+    promise (and the streaming kernel repeats), so results compare bit for bit.
+    """
+    x = [float(v) for v in x]
+    means, stds = [], []
+    for i in range(len(x) - length + 1):
+        s = 0.0
+        for v in x[i : i + length]:
+            s += v
+        mu = s / length
+        var = 0.0
+        for v in x[i : i + length]:
+            var += (v - mu) * (v - mu)
+        means.append(mu)
+        stds.append(math.sqrt(var / length))
+    return means, stds

@@ -17,6 +17,24 @@ def test_extrema_match_scipy_twin(rng):
         assert extrema_indices(x, w).tolist() == naive.extrema(x, w)
 
 
+def test_bank_extrema_match_scipy_twin_per_series_and_dimension(rng):
+    # the parallel CSR builder: many series of every length from 1 on, three
+    # dimensions, flat stretches (ties are never extrema), and a view of the
+    # bank that repeats and reorders series (they share samples, not marks)
+    series = [random_series(rng, int(rng.integers(1, 120)), 3) for _ in range(25)]
+    series[3][10:40] = 1.5
+    bank = SeriesBank(series, 0.2)
+    order = [4, 4, 0, 24, 3, 3, 17]
+    for b, members in ((bank, list(range(25))), (bank.subset(order), order)):
+        for w in (1, 6):
+            ptr, idx = bank_extrema(b, w)
+            assert ptr.shape == (len(members) * 3 + 1,) and ptr[-1] == idx.shape[0]
+            for k, e in enumerate(members):
+                for x in range(3):
+                    got = idx[ptr[k * 3 + x] : ptr[k * 3 + x + 1]].tolist()
+                    assert got == naive.extrema(series[e][:, x], w), (e, x, w)
+
+
 def test_extrema_of_known_signal():
     x = np.zeros(40)
     x[20] = 5.0  # a spike: max of x at 20; diff max at 20 (rise), diff min at 21 (fall)

@@ -148,3 +148,21 @@ def test_results_do_not_depend_on_threads(rng):
     finally:
         numba.set_num_threads(before)
     np.testing.assert_array_equal(one, many)
+
+
+def test_window_statistics_are_bit_for_bit_one_window_at_a_time(rng):
+    # the tiled kernel sums windows side by side; each window's sums must still
+    # run in sample order (the streaming kernel repeats that arithmetic), so the
+    # comparison is exact: lengths 1 and n, tile edges, constant stretches and a
+    # large offset
+    from mtshapelets._kernels.stats import _TILE, window_mean_std
+
+    cases = [(1, 1), (5, 5), (40, 1), (40, 7), (_TILE + 3, 4), (2 * _TILE + 9, 33), (700, 50)]
+    for n, length in cases:
+        x = rng.normal(size=n).cumsum() * rng.uniform(0.01, 5.0) + rng.uniform(-1e4, 1e4)
+        x[n // 3 : n // 3 + 2 * length] = 2.5  # constant windows
+        mean, std = window_mean_std(x, length)
+        slow_mean, slow_std = naive.window_mean_std(x, length)
+        assert mean.tolist() == slow_mean and std.tolist() == slow_std, (n, length)
+    empty = window_mean_std(np.ones(3), 4)
+    assert empty[0].shape == (0,) and empty[1].shape == (0,)

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from mtshapelets._config import NJIT_FLAGS
+from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
 
 
 @njit(**NJIT_FLAGS)
@@ -30,10 +30,9 @@ def _mark(x: np.ndarray, order: int, sign: float, shift: int, out: np.ndarray) -
 
 
 @njit(**NJIT_FLAGS)
-def extrema_centres(x: np.ndarray, order: int) -> np.ndarray:
-    """Sorted indices of the extrema of ``x`` and (shifted by one) of ``diff(x)``."""
+def _mark_centres(x: np.ndarray, order: int, mark: np.ndarray) -> None:
+    """Set ``mark`` at the extrema of ``x`` and (shifted by one) of ``diff(x)``."""
     n = x.shape[0]
-    mark = np.zeros(n, dtype=np.bool_)
     _mark(x, order, 1.0, 0, mark)
     _mark(x, order, -1.0, 0, mark)
     if n > 1:
@@ -42,32 +41,58 @@ def extrema_centres(x: np.ndarray, order: int) -> np.ndarray:
             dx[i] = x[i + 1] - x[i]
         _mark(dx, order, 1.0, 1, mark)
         _mark(dx, order, -1.0, 1, mark)
-    return np.flatnonzero(mark).astype(np.int64)
 
 
 @njit(**NJIT_FLAGS)
+def extrema_centres(x: np.ndarray, order: int) -> np.ndarray:
+    """Sorted indices of the extrema of ``x`` and (shifted by one) of ``diff(x)``."""
+    mark = np.zeros(x.shape[0], dtype=np.bool_)
+    _mark_centres(x, order, mark)
+    return np.flatnonzero(mark).astype(np.int64)
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
 def bank_extrema(
     data: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, order: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Extrema centres of every (series, dimension) of a bank, as CSR.
 
     Entry ``e * D + x`` of the pointer array starts the centres of series
-    ``e``, dimension ``x`` in the index array.
+    ``e``, dimension ``x`` in the index array.  One task per (series,
+    dimension): the marks first, then, once the counts are known, the indices.
     """
     d = data.shape[0]
     n_series = offsets.shape[0]
-    parts = []
-    ptr = np.zeros(n_series * d + 1, dtype=np.int64)
-    for e in range(n_series):
+    n_tasks = n_series * d
+    # marks of task t live at base[t]: their own storage (a bank's series may
+    # share samples, a task's marks may not)
+    base = np.zeros(n_tasks + 1, dtype=np.int64)
+    for t in range(n_tasks):
+        base[t + 1] = base[t] + lengths[t // d]
+    mark = np.zeros(base[-1], dtype=np.bool_)
+    counts = np.zeros(n_tasks, dtype=np.int64)
+    for t in prange(n_tasks):
+        e = t // d
         o = offsets[e]
         n = lengths[e]
-        for x in range(d):
-            c = extrema_centres(data[x, o : o + n].copy(), order)
-            parts.append(c)
-            ptr[e * d + x + 1] = ptr[e * d + x] + c.shape[0]
+        m = mark[base[t] : base[t] + n]
+        _mark_centres(data[t % d, o : o + n], order, m)
+        c = 0
+        for i in range(n):
+            if m[i]:
+                c += 1
+        counts[t] = c
+    ptr = np.zeros(n_tasks + 1, dtype=np.int64)
+    for t in range(n_tasks):
+        ptr[t + 1] = ptr[t] + counts[t]
     idx = np.empty(ptr[-1], dtype=np.int64)
-    for k in range(len(parts)):
-        idx[ptr[k] : ptr[k + 1]] = parts[k]
+    for t in prange(n_tasks):
+        m = mark[base[t] : base[t + 1]]
+        k = ptr[t]
+        for i in range(m.shape[0]):
+            if m[i]:
+                idx[k] = i
+                k += 1
     return ptr, idx
 
 

@@ -7,14 +7,21 @@ from numba import njit, prange
 
 from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
 
+#: windows per tile of :func:`window_mean_std` (its sums stay in L1)
+_TILE = 256
+
 
 @njit(**NJIT_FLAGS)
 def window_mean_std(x: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray]:
     """Mean and population std of every window ``x[i:i+length]``.
 
-    Two passes per window (mean, then squared deviations), which is exact to
-    rounding even for windows on a large offset.  ``O(n * length)``, done
-    once per series, dimension and length.
+    Two passes per window (the sum, then the squared deviations from the
+    mean, each in sample order), which is exact to rounding even for windows
+    on a large offset.  ``O(n * length)``, done once per series, dimension
+    and length.  The windows of a tile are summed side by side (the loop over
+    windows is innermost and vectorises); each window's own sums still run
+    in sample order, so every value is bit for bit the one-window-at-a-time
+    result (the streaming kernel repeats that arithmetic).
     """
     n = x.shape[0]
     m = n - length + 1
@@ -22,17 +29,28 @@ def window_mean_std(x: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray]
         return np.empty(0), np.empty(0)
     mean = np.empty(m)
     std = np.empty(m)
-    for i in range(m):
-        s = 0.0
+    s = np.empty(_TILE)
+    v = np.empty(_TILE)
+    for a in range(0, m, _TILE):
+        w = min(_TILE, m - a)
+        for i in range(w):
+            s[i] = 0.0
+            v[i] = 0.0
         for j in range(length):
-            s += x[i + j]
-        mu = s / length
-        v = 0.0
+            xj = x[a + j : a + j + w]
+            for i in range(w):
+                s[i] += xj[i]
+        mu = mean[a : a + w]
+        for i in range(w):
+            mu[i] = s[i] / length
         for j in range(length):
-            d = x[i + j] - mu
-            v += d * d
-        mean[i] = mu
-        std[i] = np.sqrt(v / length)
+            xj = x[a + j : a + j + w]
+            for i in range(w):
+                d = xj[i] - mu[i]
+                v[i] += d * d
+        sd = std[a : a + w]
+        for i in range(w):
+            sd[i] = np.sqrt(v[i] / length)
     return mean, std
 
 
