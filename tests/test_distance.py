@@ -166,3 +166,20 @@ def test_window_statistics_are_bit_for_bit_one_window_at_a_time(rng):
         assert mean.tolist() == slow_mean and std.tolist() == slow_std, (n, length)
     empty = window_mean_std(np.ones(3), 4)
     assert empty[0].shape == (0,) and empty[1].shape == (0,)
+
+
+def test_balanced_groups_partition_the_series_evenly(rng):
+    from mtshapelets._kernels.distance import balanced_groups
+
+    for n, groups in [(1, 1), (1, 4), (26, 2), (207, 2), (30, 3), (5, 8)]:
+        cost = rng.integers(0, 500, n).astype(np.float64)
+        ptr, items = balanced_groups(cost, groups)
+        assert ptr.shape == (groups + 1,) and ptr[0] == 0 and ptr[-1] == n
+        assert sorted(items.tolist()) == list(range(n))  # every series exactly once
+        loads = []
+        for g in range(groups):
+            part = items[ptr[g] : ptr[g + 1]]
+            assert part.tolist() == sorted(part.tolist())
+            loads.append(cost[part].sum())
+        # largest first to the lightest group: no two groups differ by more than one item
+        assert max(loads) - min(loads) <= cost.max()

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from mtshapelets._kernels import distance as _kd
@@ -95,7 +96,10 @@ class SeriesBank:
             return np.empty((0, len(self)))
         mean, inv = self.stats(int(q.shape[2]))
         qp = pad_block(q)
-        out = _kd.bmd_bank(qp, dims, self.data, mean, inv, self.offsets, self.lengths, euclid)
+        out = _kd.bmd_bank(
+            qp, dims, self.data, mean, inv, self.offsets, self.lengths, euclid,
+            numba.get_num_threads(),
+        )
         return out[:n_cand]
 
     def profile(self, q: np.ndarray, dims: np.ndarray, e: int, euclid: bool) -> np.ndarray:

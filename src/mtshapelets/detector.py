@@ -31,9 +31,10 @@ _CHUNK = 4096
 #: completed only for candidates that can still win (see ``_features``).
 _PROBE_MIN = 30
 
-#: the probe cascade: stage 0 holds every ``2**_PROBE_LEVELS``-th series, and
-#: each further stage doubles the series known (see :func:`probe_stages`).
-_PROBE_LEVELS = 4
+#: the probe cascade: the series fall into 16 residue classes (index modulo
+#: 16), taken in bit-reversed order so that every prefix is spread evenly;
+#: stage ``j`` holds the next ``_PROBE_STAGES[j]`` classes (see :func:`probe_stages`)
+_PROBE_STAGES = (1, 1, 1, 1, 2, 2, 4, 4)
 
 #: candidates per class scored on all series before the rest (``_scout``)
 _SCOUTS = 3
@@ -77,22 +78,29 @@ def dimension_subsets(n_dims: int) -> list[tuple[int, ...]]:
     return [c for r in range(1, n_dims + 1) for c in itertools.combinations(range(n_dims), r)]
 
 
-def probe_stages(n: int, levels: int = _PROBE_LEVELS) -> list[np.ndarray]:
+def probe_stages(n: int) -> list[np.ndarray]:
     """Split ``range(n)`` into the stages of the probe cascade of ``fit``.
 
-    Stage 0 takes every ``2**levels``-th index; stage ``j >= 1`` the indices
-    ``2**(levels - j)`` modulo ``2**(levels - j + 1)``, so each stage doubles
-    the number known and every stage is spread evenly over the episodes.
+    Indices fall into 16 classes by their value modulo 16, taken in the
+    bit-reversed order 0, 8, 4, 12, 2, 10, 6, 14, 1, 9, ... so that the
+    series known after any stage are spread evenly over the episodes.  The
+    stages take 1, 1, 1, 1, 2, 2, 4 and 4 classes: a sixteenth of the series
+    at a time up to a quarter, then eighths up to a half, then quarters.
+    Empty stages are dropped.
 
     Examples
     --------
-    >>> [s.tolist() for s in probe_stages(10, 2)]
-    [[0, 4, 8], [2, 6], [1, 3, 5, 7, 9]]
+    >>> [s.tolist() for s in probe_stages(20)]
+    [[0, 16], [8], [4], [12], [2, 10, 18], [6, 14], [1, 5, 9, 13, 17], [3, 7, 11, 15, 19]]
     """
     i = np.arange(n)
-    out = [i[i % (1 << levels) == 0]]
-    for j in range(1, levels + 1):
-        out.append(i[i % (1 << (levels - j + 1)) == (1 << (levels - j))])
+    residues = [int(f"{r:04b}"[::-1], 2) for r in range(16)]
+    out = []
+    k = 0
+    for size in _PROBE_STAGES:
+        take = np.isin(i % 16, residues[k : k + size])
+        out.append(i[take])
+        k += size
     return [s for s in out if s.shape[0] > 0]
 
 
@@ -608,8 +616,8 @@ class ShapeletEventDetector(ParamsMixin):
         """Alg. 2: BMD ``(C, N)`` of the candidates ``q`` to every training series.
 
         With enough series the BMDs are computed stage by stage over the
-        :func:`probe_stages` of the series (a sixteenth, another sixteenth,
-        an eighth, a quarter, the last half).  Before each stage, a candidate
+        :func:`probe_stages` of the series (a sixteenth at a time up to a
+        quarter, then eighths up to a half, then quarters).  Before each stage, a candidate
         whose gain bound over every possible placement of the series still unknown
         (:func:`~mtshapelets._kernels.threshold.gain_upper_bound`) stays below
         the gain its class already reached cannot win; it is dropped and its

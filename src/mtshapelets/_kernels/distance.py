@@ -151,6 +151,39 @@ def _block_profiles(q, c0, z, nw, euclid, acc) -> None:
         _accumulate_block(q, c0, xi, z[xi], nw, euclid, acc)
 
 
+@njit(**NJIT_FLAGS)
+def balanced_groups(cost: np.ndarray, n_groups: int) -> tuple[np.ndarray, np.ndarray]:
+    """Deal items to ``n_groups`` groups of near-equal total ``cost`` (CSR ``(ptr, items)``).
+
+    Largest first, each to the group with the least cost so far (ties: the
+    lowest group); within a group the items keep ascending order.  A
+    ``prange`` over the groups then gives every thread one group, whatever
+    the lengths of the series.
+    """
+    n = cost.shape[0]
+    order = np.argsort(-cost, kind="mergesort")
+    load = np.zeros(n_groups)
+    group = np.empty(n, dtype=np.int64)
+    count = np.zeros(n_groups, dtype=np.int64)
+    for i in order:
+        g = 0
+        for h in range(1, n_groups):
+            if load[h] < load[g]:
+                g = h
+        group[i] = g
+        load[g] += cost[i]
+        count[g] += 1
+    ptr = np.zeros(n_groups + 1, dtype=np.int64)
+    for g in range(n_groups):
+        ptr[g + 1] = ptr[g] + count[g]
+    fill = ptr[:-1].copy()
+    items = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        items[fill[group[i]]] = i
+        fill[group[i]] += 1
+    return ptr, items
+
+
 @njit(**NJIT_PARALLEL_FLAGS)
 def bmd_bank(
     q: np.ndarray,
@@ -161,12 +194,16 @@ def bmd_bank(
     offsets: np.ndarray,
     lengths: np.ndarray,
     euclid: bool,
+    n_groups: int,
 ) -> np.ndarray:
     """BMD of every candidate against every series: ``(C, N)``.
 
     ``q.shape[0]`` must be a multiple of :data:`BLOCK` (pad with copies).
-    A series shorter than the candidate gets ``+inf``.  One task per series:
-    its z-normalised windows are built once and swept by every candidate.
+    A series shorter than the candidate gets ``+inf``.  Each series's
+    z-normalised windows are built once and swept by every candidate; the
+    series are dealt to ``n_groups`` groups (one per thread) by their number
+    of windows (:func:`balanced_groups`).  Every output cell is computed by exactly one
+    task in a fixed order, so results do not depend on the grouping.
     """
     n_cand = q.shape[0]
     k = q.shape[1]
@@ -174,23 +211,27 @@ def bmd_bank(
     cells = length * k
     n_series = offsets.shape[0]
     out = np.empty((n_cand, n_series))
-    for e in prange(n_series):
-        nw = lengths[e] - length + 1
-        if nw <= 0:
-            for c in range(n_cand):
-                out[c, e] = np.inf
-            continue
-        z = np.empty((k, length, nw))
-        fill_windows(data, mean, inv, dims, offsets[e], nw, length, z)
-        acc = np.empty((BLOCK, nw))
-        for c0 in range(0, n_cand, BLOCK):
-            _block_profiles(q, c0, z, nw, euclid, acc)
-            for b in range(BLOCK):
-                best = acc[b, 0]
-                for i in range(1, nw):
-                    if acc[b, i] < best:
-                        best = acc[b, i]
-                out[c0 + b, e] = np.sqrt(best / cells) if euclid else best / cells
+    n_windows = np.maximum(lengths - length + 1, 0).astype(np.float64)
+    ptr, items = balanced_groups(n_windows, max(1, min(n_groups, n_series)))
+    for g in prange(ptr.shape[0] - 1):
+        for t in range(ptr[g], ptr[g + 1]):
+            e = items[t]
+            nw = lengths[e] - length + 1
+            if nw <= 0:
+                for c in range(n_cand):
+                    out[c, e] = np.inf
+                continue
+            z = np.empty((k, length, nw))
+            fill_windows(data, mean, inv, dims, offsets[e], nw, length, z)
+            acc = np.empty((BLOCK, nw))
+            for c0 in range(0, n_cand, BLOCK):
+                _block_profiles(q, c0, z, nw, euclid, acc)
+                for b in range(BLOCK):
+                    best = acc[b, 0]
+                    for i in range(1, nw):
+                        if acc[b, i] < best:
+                            best = acc[b, i]
+                    out[c0 + b, e] = np.sqrt(best / cells) if euclid else best / cells
     return out
 
 
