@@ -146,7 +146,51 @@ def test_gain_upper_bounds_owned_uses_each_rows_class():
     owner = rng.integers(0, 3, 25)
     ys = rng.random((3, 9)) < 0.4
     pos, neg = np.array([0.0, 2.0, 5.0]), np.array([3.0, 0.0, 1.0])
-    got = gain_upper_bounds_owned(d, owner, ys, pos, neg)
+    got = gain_upper_bounds_owned(d, owner, ys, pos, neg, np.full(3, np.inf))
     for i in range(25):
         k = owner[i]
         assert got[i] == gain_upper_bound(d[i], ys[k], pos[k], neg[k])
+    # an early stop answers "does the bound reach it?" the same, for every row
+    stop = np.array([0.2, 0.5, 0.05])
+    early = gain_upper_bounds_owned(d, owner, ys, pos, neg, stop)
+    for i in range(25):
+        k = owner[i]
+        assert (early[i] >= stop[k]) == (got[i] >= stop[k])
+        assert early[i] <= got[i]
+        if got[i] < stop[k]:
+            assert early[i] == got[i]  # below the stop: the exact bound
+
+
+def test_gain_upper_bound_equals_every_split_and_corner():
+    """Skipping splits inside a run of one label loses nothing (the gain is convex).
+
+    The twin evaluates all four corners at every split between distinct
+    distances; ties, groups with both labels, infinities and no known series
+    at all included.
+    """
+    from mtshapelets._kernels.threshold import gain_upper_bound, info_gain
+
+    def every_split(d, y, pos_rest, neg_rest):
+        order = np.argsort(d, kind="mergesort")
+        ds, ys = d[order], y[order]
+        pos_all, n_all = ys.sum() + pos_rest, len(d) + pos_rest + neg_rest
+        best = 0.0
+        for k in range(len(d) + 1):
+            if 0 < k < len(d) and ds[k] == ds[k - 1]:
+                continue
+            pl, nl = float(ys[:k].sum()), float(k - ys[:k].sum())
+            for a in (0.0, pos_rest):
+                for b in (0.0, neg_rest):
+                    best = max(best, info_gain(pl + a, pl + nl + a + b, pos_all, n_all))
+        return best
+
+    rng = np.random.default_rng(5)
+    for _ in range(500):
+        n = int(rng.integers(0, 40))
+        d = rng.integers(0, int(rng.integers(1, 12)), n).astype(float)
+        if n and rng.random() < 0.2:
+            d[rng.integers(0, n)] = np.inf
+        y = rng.random(n) < rng.random()
+        pos_rest, neg_rest = float(rng.integers(0, 8)), float(rng.integers(0, 8))
+        ub = gain_upper_bound(d, y, pos_rest, neg_rest)
+        assert ub == pytest.approx(every_split(d, y, pos_rest, neg_rest), abs=1e-12)

@@ -513,7 +513,12 @@ class ShapeletEventDetector(ParamsMixin):
             # nothing left unknown: the gain of each candidate's best split of stage 0
             none_rest = np.zeros(len(order))
             g0 = _kt.gain_upper_bounds_owned(
-                d0, owner, np.array([y[c][idx0] for c in order]), none_rest, none_rest
+                d0,
+                owner,
+                np.array([y[c][idx0] for c in order]),
+                none_rest,
+                none_rest,
+                np.full(len(order), np.inf),  # exact: the gains rank the scouts
             )
             for k, c in enumerate(order):
                 rows = np.flatnonzero(owner == k)
@@ -646,6 +651,8 @@ class ShapeletEventDetector(ParamsMixin):
                     np.ascontiguousarray(y_all[:, known]),
                     yu.sum(axis=1).astype(np.float64),
                     (~yu).sum(axis=1).astype(np.float64),
+                    # only whether a bound reaches the floor matters: stop there
+                    floor_of - _GAIN_TOL,
                 )
                 drop = np.zeros(n_cand, dtype=bool)
                 drop[cand[ub < floor_of[owner[cand]] - _GAIN_TOL]] = True

@@ -407,7 +407,9 @@ def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floo
 
 
 @njit(**NJIT_FLAGS)
-def gain_upper_bound(d: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: float) -> float:
+def gain_upper_bound(
+    d: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: float, stop: float = np.inf
+) -> float:
     """Largest information gain any threshold could reach once more series are known.
 
     ``d``/``y`` are the distances and labels known so far; ``pos_rest`` and
@@ -418,6 +420,10 @@ def gain_upper_bound(d: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: fl
     positives on one side, all unknown negatives on one side.  Maximising
     over the known splits and the four corners bounds the gain of every
     threshold on the full data (Ye & Keogh's optimistic gain, made exact).
+
+    The search ends as soon as a gain ``>= stop`` is found (a caller that
+    only asks whether the bound reaches ``stop`` needs no more); with the
+    default ``stop = inf`` the bound is exact.
     """
     n = d.shape[0]
     order = np.argsort(d, kind="mergesort")
@@ -427,36 +433,68 @@ def gain_upper_bound(d: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: fl
             pos_known += 1.0
     pos_all = pos_known + pos_rest
     n_all = n + pos_rest + neg_rest
+    h_all = entropy2(pos_all, n_all)
     best = 0.0
     pl = 0.0
     nl = 0.0
-    for k in range(n + 1):
-        # split k: the k smallest known distances on the left
-        if k == n or k == 0 or d[order[k]] != d[order[k - 1]]:
+    # splits fall between groups of equal distances.  Between two groups of
+    # the same single label the counts move along one axis, where the (convex)
+    # gain peaks at an end of the run: only splits where the label changes
+    # (or a group holds both labels), and the two ends, are evaluated.
+    prev = -1  # label of the group left of the split: 0/1, 2 both, -1 none
+    k = 0
+    while True:
+        nxt = -1
+        g = k
+        if k < n:
+            first = y[order[k]]
+            nxt = 1 if first else 0
+            while g < n and d[order[g]] == d[order[k]]:
+                if y[order[g]] != first:
+                    nxt = 2
+                g += 1
+        if k == 0 or k == n or prev != nxt or prev == 2:
             for a in (0.0, pos_rest):
                 for b in (0.0, neg_rest):
-                    g = info_gain(pl + a, pl + nl + a + b, pos_all, n_all)
-                    if g > best:
-                        best = g
-        if k < n:
-            if y[order[k]]:
+                    # info_gain, with the entropy of all series computed once
+                    left = pl + nl + a + b
+                    right = n_all - left
+                    gain = h_all
+                    gain -= (left / n_all) * entropy2(pl + a, left)
+                    gain -= (right / n_all) * entropy2(pos_all - (pl + a), right)
+                    if gain > best:
+                        best = gain
+            if best >= stop:
+                return best
+        if k == n:
+            break
+        for i in range(k, g):
+            if y[order[i]]:
                 pl += 1.0
             else:
                 nl += 1.0
+        prev = nxt
+        k = g
     return best
 
 
 @njit(**NJIT_PARALLEL_FLAGS)
 def gain_upper_bounds_owned(
-    dmat: np.ndarray, owner: np.ndarray, ys: np.ndarray, pos_rest: np.ndarray, neg_rest: np.ndarray
+    dmat: np.ndarray,
+    owner: np.ndarray,
+    ys: np.ndarray,
+    pos_rest: np.ndarray,
+    neg_rest: np.ndarray,
+    stop: np.ndarray,
 ) -> np.ndarray:
     """:func:`gain_upper_bound` of every row, row ``i`` with the labels of class ``owner[i]``.
 
     ``ys`` is ``(n_classes, K)`` (labels of the known series per class),
-    ``pos_rest``/``neg_rest`` the unknown positives/negatives per class.
+    ``pos_rest``/``neg_rest`` the unknown positives/negatives per class and
+    ``stop`` each class's early stop (``inf``: exact bounds).
     """
     out = np.empty(dmat.shape[0])
     for i in prange(dmat.shape[0]):
         k = owner[i]
-        out[i] = gain_upper_bound(dmat[i], ys[k], pos_rest[k], neg_rest[k])
+        out[i] = gain_upper_bound(dmat[i], ys[k], pos_rest[k], neg_rest[k], stop[k])
     return out
