@@ -213,7 +213,13 @@ def bmd_bank(
     out = np.empty((n_cand, n_series))
     n_windows = np.maximum(lengths - length + 1, 0).astype(np.float64)
     ptr, items = balanced_groups(n_windows, max(1, min(n_groups, n_series)))
+    max_nw = 1
+    for e in range(n_series):
+        max_nw = max(max_nw, lengths[e] - length + 1)
     for g in prange(ptr.shape[0] - 1):
+        # one buffer per group, reused by its series
+        z_buf = np.empty(k * length * max_nw)
+        acc_buf = np.empty(BLOCK * max_nw)
         for t in range(ptr[g], ptr[g + 1]):
             e = items[t]
             nw = lengths[e] - length + 1
@@ -221,9 +227,9 @@ def bmd_bank(
                 for c in range(n_cand):
                     out[c, e] = np.inf
                 continue
-            z = np.empty((k, length, nw))
+            z = z_buf[: k * length * nw].reshape((k, length, nw))
             fill_windows(data, mean, inv, dims, offsets[e], nw, length, z)
-            acc = np.empty((BLOCK, nw))
+            acc = acc_buf[: BLOCK * nw].reshape((BLOCK, nw))
             for c0 in range(0, n_cand, BLOCK):
                 _block_profiles(q, c0, z, nw, euclid, acc)
                 for b in range(BLOCK):
