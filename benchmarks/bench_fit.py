@@ -39,6 +39,11 @@ from benchmarks._common import (
 )
 
 TARGET_FIT_S = 1.5
+
+#: timed fits after the warm-up (while they stay within the budget); the best
+#: counts: other load only ever adds time, and on this shared 2-core machine
+#: it comes and goes within seconds
+MAX_REPEAT = 5
 TARGET_CV_S = 20.0
 TARGET_RSS_MB = 300.0
 
@@ -166,7 +171,7 @@ def run_fit(
         "benchmarks.bench_fit:fit_case",
         (data.to_dict(), params),
         {"min_class_episodes": mce, "repeat_budget_s": 1.0 if quick else 10.0,
-         "max_repeat": 2 if quick else 3},
+         "max_repeat": 2 if quick else MAX_REPEAT},
         timeout=timeout,
         mem_limit_mb=mem_limit_mb,
         label="fit",
@@ -195,6 +200,7 @@ def run_fit(
         row("fit", f"one 90 % fit ({v['n_train']} episodes), both prunings{tag}",
             f"{fmt_s(v['fit_s'])} (best of {len(v['fit_times_s'])})",
             f"<= {TARGET_FIT_S:g} s", ok=check and v["fit_s"] <= TARGET_FIT_S, paper=PAPER_FIT),
+        row("fit", "  each timed fit", " / ".join(fmt_s(t) for t in v["fit_times_s"])),
         row("fit", "candidates reaching Alg. 2",
             f"{v['n_candidates']:,} of {v['n_windows']:,} windows "
             f"({100 * v['n_candidates'] / max(v['n_windows'], 1):.3g} %)", paper="1,982 (.0342 %)"),
