@@ -202,8 +202,9 @@ def bmd_bank(
     A series shorter than the candidate gets ``+inf``.  Each series's
     z-normalised windows are built once and swept by every candidate; the
     series are dealt to ``n_groups`` groups (one per thread) by their number
-    of windows (:func:`balanced_groups`).  Every output cell is computed by exactly one
-    task in a fixed order, so results do not depend on the grouping.
+    of windows (:func:`balanced_groups`).  Every output cell is computed by
+    exactly one task in a fixed order, so results do not depend on the
+    grouping.
     """
     n_cand = q.shape[0]
     k = q.shape[1]
