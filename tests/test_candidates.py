@@ -145,3 +145,28 @@ def test_clustered_candidates_are_members(rng):
     assert set(zip(pruned.episodes.tolist(), pruned.starts.tolist(), strict=True)) <= members
     expected = leader_cluster(full.values(bank), 0.5, 0.2)
     assert pruned.starts.tolist() == full.starts[expected].tolist()
+
+
+@pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
+def test_window_distance_read_from_the_bank_matches_the_gathered_window(rng, metric):
+    # the clustering never materialises a candidate: it z-normalises each cell
+    # as it reads it; that must be the distance between the gathered windows
+    # (windows on a large offset and flat ones, std below sigma_min, included)
+    from mtshapelets._kernels.cluster import dist_one, dist_window
+
+    series = [random_series(rng, 70, 3) + 50.0, np.full((30, 3), 2.0), random_series(rng, 12, 3)]
+    bank = SeriesBank(series, 0.3)
+    euclid = metric == "euclidean"
+    for dims, length in (((0,), 1), ((1, 2), 7), ((0, 1, 2), 12)):
+        d = np.array(dims, dtype=np.int64)
+        mean, inv = bank.stats(length)
+        starts = [bank.offsets[e] + s for e in range(3) for s in (0, bank.lengths[e] - length)]
+        vals = [
+            class_candidates(bank, np.array([e]), d, length, None, None, euclid).values(bank)
+            for e in range(3)
+        ]
+        flat = np.concatenate([v[[0, -1]] for v in vals]).reshape(len(starts), -1)
+        for a, p in enumerate(starts):
+            for b in range(len(starts)):
+                got = dist_window(bank.data, mean, inv, d, int(p), length, flat[b], euclid)
+                assert got == pytest.approx(dist_one(flat[a], flat[b], euclid), abs=1e-12)

@@ -76,9 +76,20 @@ def leader_cluster(
         raise ValueError(f"candidates must have shape (C, k, l), got {c.shape}")
     if c.shape[0] == 0:
         return np.empty(0, dtype=np.int64)
-    flat = np.ascontiguousarray(c.reshape(c.shape[0], -1))
+    n, k, length = c.shape
+    # the candidates as a bank whose windows are already z-normalised (mean 0,
+    # scale 1 leave every value as it is): row x holds channel x of each in turn
+    data = np.ascontiguousarray(c.transpose(1, 0, 2).reshape(k, n * length))
     nn, _ = _kc.leader_cluster(
-        flat, c.shape[1], float(d_max), float(sigma_min), metric == "euclidean"
+        data,
+        np.zeros_like(data),
+        np.ones_like(data),
+        np.arange(k, dtype=np.int64),
+        np.arange(n, dtype=np.int64) * length,
+        length,
+        float(d_max),
+        float(sigma_min),
+        metric == "euclidean",
     )
     _, first = np.unique(nn, return_index=True)
     return nn[np.sort(first)]

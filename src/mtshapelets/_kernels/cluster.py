@@ -1,7 +1,10 @@
 """Leader clustering of equal-length candidates (Alg. 6) without a pair matrix.
 
-Candidates are rows of ``flat`` ``(n, k * l)``: the z-normalised channels of
-one candidate laid end to end.  The BMD of two equal-length shapelets has a
+Candidates are windows of a bank of series, given by their absolute start
+``positions``; their z-normalised cells are computed where they are read,
+``(data[row, p + j] - mean[row, p]) * inv[row, p]``, with exactly the
+arithmetic of :func:`mtshapelets._kernels.windows.gather_znorm`, so no
+candidate is ever materialised.  The BMD of two equal-length shapelets has a
 single offset, so it is the mean absolute (or root mean square) difference of
 their z-normalised cells.  Every step touches each remaining candidate once
 per cluster, ``O(n_clusters * n * k * l)`` time and ``O(n)`` extra memory.
@@ -14,7 +17,6 @@ from numba import njit, prange
 
 from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS, NJIT_REDUCE_FLAGS
 from mtshapelets._kernels.stats import znorm_1d
-from mtshapelets._kernels.windows import gather_znorm_serial
 
 
 @njit(**NJIT_REDUCE_FLAGS)
@@ -30,6 +32,57 @@ def dist_one(r: np.ndarray, v: np.ndarray, euclid: bool) -> float:
     for j in range(cells):
         s += abs(r[j] - v[j])
     return s / cells
+
+
+@njit(**NJIT_REDUCE_FLAGS)
+def dist_window(
+    data: np.ndarray,
+    mean: np.ndarray,
+    inv: np.ndarray,
+    dims: np.ndarray,
+    p: int,
+    length: int,
+    v: np.ndarray,
+    euclid: bool,
+) -> float:
+    """:func:`dist_one` of the window at ``p`` (z-normalised as it is read) and flat ``v``."""
+    s = 0.0
+    for xi in range(dims.shape[0]):
+        row = dims[xi]
+        mu = mean[row, p]
+        sc = inv[row, p]
+        t = data[row, p : p + length]
+        c = v[xi * length : (xi + 1) * length]
+        if euclid:
+            for j in range(length):
+                d = (t[j] - mu) * sc - c[j]
+                s += d * d
+        else:
+            for j in range(length):
+                s += abs((t[j] - mu) * sc - c[j])
+    cells = dims.shape[0] * length
+    if euclid:
+        return np.sqrt(s / cells)
+    return s / cells
+
+
+@njit(**NJIT_FLAGS)
+def add_window(
+    data: np.ndarray,
+    mean: np.ndarray,
+    inv: np.ndarray,
+    dims: np.ndarray,
+    p: int,
+    length: int,
+    acc: np.ndarray,
+) -> None:
+    """``acc += `` the z-normalised window at ``p``, flat (channels end to end)."""
+    for xi in range(dims.shape[0]):
+        row = dims[xi]
+        mu = mean[row, p]
+        sc = inv[row, p]
+        for j in range(length):
+            acc[xi * length + j] += (data[row, p + j] - mu) * sc
 
 
 @njit(**NJIT_FLAGS)
@@ -56,14 +109,26 @@ _TRI_SLACK = 1e-9
 
 @njit(**NJIT_FLAGS)
 def leader_cluster(
-    flat: np.ndarray, k: int, d_max: float, sigma_min: float, euclid: bool
+    data: np.ndarray,
+    mean: np.ndarray,
+    inv: np.ndarray,
+    dims: np.ndarray,
+    positions: np.ndarray,
+    length: int,
+    d_max: float,
+    sigma_min: float,
+    euclid: bool,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Alg. 6: cluster centres and the 1-NN of each centre.
 
-    Returns ``(nn, sizes)``: ``nn[j]`` is the index (into ``flat``) of the
-    candidate nearest to centre ``j`` (ties: lowest index), ``sizes[j]`` the
-    number of members that formed centre ``j``.  Distances within ``TIE`` of
-    the nearest count as ties.
+    The candidates are the windows of ``length`` starting at the absolute
+    ``positions`` in the bank (``data``, with the window statistics
+    ``mean``/``inv`` of that length), on the rows ``dims``.
+
+    Returns ``(nn, sizes)``: ``nn[j]`` is the index (into ``positions``) of
+    the candidate nearest to centre ``j`` (ties: lowest index), ``sizes[j]``
+    the number of members that formed centre ``j``.  Distances within
+    ``TIE`` of the nearest count as ties.
 
     The leader of each round is the first remaining candidate; the centre is
     the z-normalised mean of the remaining candidates within ``d_max`` of the
@@ -78,8 +143,9 @@ def leader_cluster(
     metrics), and when that exceeds the nearest distance found among the
     pool it cannot be the 1-NN.
     """
-    n = flat.shape[0]
-    cells = flat.shape[1]
+    k = dims.shape[0]
+    n = positions.shape[0]
+    cells = k * length
     outs = np.arange(n)  # the pool, in index order
     home = np.full(n, -1, dtype=np.int64)  # centre a candidate left with
     home_d = np.zeros(n)  # its distance to that centre
@@ -88,9 +154,11 @@ def leader_cluster(
     sizes = []
     acc = np.zeros(cells)  # sum of the next centre's members
     cnt = 0
-    for i in range(n):  # round 0: the leader is candidate 0
-        if dist_one(flat[i], flat[0], euclid) <= d_max:
-            acc += flat[i]
+    lead = np.zeros(cells)  # round 0: the leader is candidate 0
+    add_window(data, mean, inv, dims, positions[0], length, lead)
+    for i in range(n):
+        if dist_window(data, mean, inv, dims, positions[i], length, lead, euclid) <= d_max:
+            add_window(data, mean, inv, dims, positions[i], length, acc)
             cnt += 1
     while True:
         centre = znorm_flat(acc / cnt, k, sigma_min)
@@ -104,11 +172,10 @@ def leader_cluster(
         d_pool = np.empty(outs.shape[0])
         stay = np.empty(outs.shape[0], dtype=np.int64)
         m = 0
-        nxt = -1
         for t in range(outs.shape[0]):
             i = outs[t]
-            row = flat[i]
-            d = dist_one(row, centre, euclid)
+            p = positions[i]
+            d = dist_window(data, mean, inv, dims, p, length, centre, euclid)
             d_pool[t] = d
             if t == 0 or d <= d_max:
                 home[i] = j
@@ -116,10 +183,11 @@ def leader_cluster(
                 continue
             stay[m] = i
             m += 1
-            if nxt < 0:
-                nxt = i
-            if dist_one(row, flat[nxt], euclid) <= d_max:
-                acc += row
+            if m == 1:
+                lead[:] = 0.0
+                add_window(data, mean, inv, dims, p, length, lead)
+            if dist_window(data, mean, inv, dims, p, length, lead, euclid) <= d_max:
+                add_window(data, mean, inv, dims, p, length, acc)
                 cnt += 1
         best = np.inf
         for t in range(outs.shape[0]):
@@ -135,7 +203,7 @@ def leader_cluster(
                 h = home[r]
                 if h < 0 or h == j or dcc[h] - home_d[r] > best + TIE + _TRI_SLACK:
                     continue
-                d = dist_one(flat[r], centre, euclid)
+                d = dist_window(data, mean, inv, dims, positions[r], length, centre, euclid)
                 if d <= best + TIE:
                     extra_i.append(r)
                     extra_d.append(d)
@@ -181,7 +249,6 @@ def cluster_groups(
     into that group, in the order the clusters formed.
     """
     n_groups = ptr.shape[0] - 1
-    k = dims.shape[0]
     kept = np.empty(ptr[-1], dtype=np.int64)
     count = np.zeros(n_groups, dtype=np.int64)
     for t in prange(n_groups):
@@ -190,9 +257,9 @@ def cluster_groups(
         b = ptr[g + 1]
         if b == a:
             continue
-        vals = gather_znorm_serial(data, mean, inv, dims, positions[a:b], length)
-        flat = vals.reshape(b - a, k * length)
-        nn, _ = leader_cluster(flat, k, d_max, sigma_min, euclid)
+        nn, _ = leader_cluster(
+            data, mean, inv, dims, positions[a:b], length, d_max, sigma_min, euclid
+        )
         seen = np.zeros(b - a, dtype=np.bool_)
         c = 0
         for j in range(nn.shape[0]):

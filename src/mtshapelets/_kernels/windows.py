@@ -19,22 +19,6 @@ def _gather_one(data, mean, inv, dims, p, length, out) -> None:
             out[xi, j] = (data[row, p + j] - mu) * sc
 
 
-@njit(**NJIT_FLAGS)
-def gather_znorm_serial(
-    data: np.ndarray,
-    mean: np.ndarray,
-    inv: np.ndarray,
-    dims: np.ndarray,
-    positions: np.ndarray,
-    length: int,
-) -> np.ndarray:
-    """Gather like :func:`gather_znorm`, serially (for use inside other parallel kernels)."""
-    out = np.empty((positions.shape[0], dims.shape[0], length))
-    for i in range(positions.shape[0]):
-        _gather_one(data, mean, inv, dims, positions[i], length, out[i])
-    return out
-
-
 @njit(**NJIT_PARALLEL_FLAGS)
 def gather_znorm(
     data: np.ndarray,
