@@ -94,11 +94,13 @@ def probe_stages(n: int) -> list[np.ndarray]:
     [[0, 16], [8], [4], [12], [2, 10, 18], [6, 14], [1, 5, 9, 13, 17], [3, 7, 11, 15, 19]]
     """
     i = np.arange(n)
-    residues = [int(f"{r:04b}"[::-1], 2) for r in range(16)]
+    classes = sum(_PROBE_STAGES)  # a power of two
+    bits = classes.bit_length() - 1
+    residues = [int(f"{r:0{bits}b}"[::-1], 2) for r in range(classes)]
     out = []
     k = 0
     for size in _PROBE_STAGES:
-        take = np.isin(i % 16, residues[k : k + size])
+        take = np.isin(i % classes, residues[k : k + size])
         out.append(i[take])
         k += size
     return [s for s in out if s.shape[0] > 0]
@@ -622,8 +624,9 @@ class ShapeletEventDetector(ParamsMixin):
 
         With enough series the BMDs are computed stage by stage over the
         :func:`probe_stages` of the series (a sixteenth at a time up to a
-        quarter, then eighths up to a half, then quarters).  Before each stage, a candidate
-        whose gain bound over every possible placement of the series still unknown
+        quarter, then eighths up to a half, then quarters).  Before each stage,
+        a candidate whose gain bound over every possible placement of the
+        series still unknown
         (:func:`~mtshapelets._kernels.threshold.gain_upper_bound`) stays below
         the gain its class already reached cannot win; it is dropped and its
         row left NaN.  Exact: the model is the same as without the cascade.

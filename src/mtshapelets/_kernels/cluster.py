@@ -17,6 +17,7 @@ from numba import njit, prange
 
 from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS, NJIT_REDUCE_FLAGS
 from mtshapelets._kernels.stats import znorm_1d
+from mtshapelets._kernels.windows import _gather_one
 
 
 @njit(**NJIT_REDUCE_FLAGS)
@@ -154,8 +155,9 @@ def leader_cluster(
     sizes = []
     acc = np.zeros(cells)  # sum of the next centre's members
     cnt = 0
-    lead = np.zeros(cells)  # round 0: the leader is candidate 0
-    add_window(data, mean, inv, dims, positions[0], length, lead)
+    lead = np.empty(cells)  # the current leader's window, flat
+    lead2 = lead.reshape((k, length))
+    _gather_one(data, mean, inv, dims, positions[0], length, lead2)  # round 0: candidate 0
     for i in range(n):
         if dist_window(data, mean, inv, dims, positions[i], length, lead, euclid) <= d_max:
             add_window(data, mean, inv, dims, positions[i], length, acc)
@@ -184,8 +186,7 @@ def leader_cluster(
             stay[m] = i
             m += 1
             if m == 1:
-                lead[:] = 0.0
-                add_window(data, mean, inv, dims, p, length, lead)
+                _gather_one(data, mean, inv, dims, p, length, lead2)
             if dist_window(data, mean, inv, dims, p, length, lead, euclid) <= d_max:
                 add_window(data, mean, inv, dims, p, length, acc)
                 cnt += 1

@@ -214,9 +214,7 @@ def bmd_bank(
     out = np.empty((n_cand, n_series))
     n_windows = np.maximum(lengths - length + 1, 0).astype(np.float64)
     ptr, items = balanced_groups(n_windows, max(1, min(n_groups, n_series)))
-    max_nw = 1
-    for e in range(n_series):
-        max_nw = max(max_nw, lengths[e] - length + 1)
+    max_nw = max(1, int(n_windows.max())) if n_series > 0 else 1
     for g in prange(ptr.shape[0] - 1):
         # one buffer per group, reused by its series
         z_buf = np.empty(k * length * max_nw)

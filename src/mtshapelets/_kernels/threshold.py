@@ -40,9 +40,15 @@ def entropy2(pos: float, total: float) -> float:
 @njit(**NJIT_FLAGS)
 def info_gain(pos_left: float, n_left: float, pos_all: float, n_all: float) -> float:
     """Information gain of splitting ``n_all`` items into ``n_left`` and the rest."""
+    return _gain_from(entropy2(pos_all, n_all), pos_left, n_left, pos_all, n_all)
+
+
+@njit(**NJIT_FLAGS)
+def _gain_from(h_all: float, pos_left: float, n_left: float, pos_all: float, n_all: float):
+    """:func:`info_gain` given ``h_all``, the entropy of all items (for loops over splits)."""
     n_right = n_all - n_left
     pos_right = pos_all - pos_left
-    h = entropy2(pos_all, n_all)
+    h = h_all
     h -= (n_left / n_all) * entropy2(pos_left, n_left)
     h -= (n_right / n_all) * entropy2(pos_right, n_right)
     return h
@@ -456,12 +462,7 @@ def gain_upper_bound(
         if k == 0 or k == n or prev != nxt or prev == 2:
             for a in (0.0, pos_rest):
                 for b in (0.0, neg_rest):
-                    # info_gain, with the entropy of all series computed once
-                    left = pl + nl + a + b
-                    right = n_all - left
-                    gain = h_all
-                    gain -= (left / n_all) * entropy2(pl + a, left)
-                    gain -= (right / n_all) * entropy2(pos_all - (pl + a), right)
+                    gain = _gain_from(h_all, pl + a, pl + nl + a + b, pos_all, n_all)
                     if gain > best:
                         best = gain
             if best >= stop:
