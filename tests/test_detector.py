@@ -324,8 +324,8 @@ def test_model_equals_exhaustive_selection_without_gain_pruning(toy, metric, pru
     40 series: the probe cascade runs, with the scouted floor when clustering
     (``both``) and with the streamed floor without it (``extrema``).
     """
+    from mtshapelets._search import _PROBE_MIN, dimension_subsets
     from mtshapelets.candidates import bank_extrema, class_candidates, cluster_sets
-    from mtshapelets.detector import _PROBE_MIN, dimension_subsets
     from mtshapelets.threshold import train_threshold
 
     series, labels, _ = toy

@@ -43,8 +43,8 @@ def _float_out(v: float) -> float | str:
     return float(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
 
 
-def model_to_dict(det) -> dict[str, Any]:
-    """JSON-ready dict of a fitted :class:`ShapeletEventDetector`."""
+def model_to_dict(det: Any) -> dict[str, Any]:
+    """JSON-ready dict of a fitted :class:`~mtshapelets.ShapeletEventDetector`."""
     from mtshapelets import __version__
 
     classes = {}
@@ -113,10 +113,13 @@ def _int(v: Any, where: str, minimum: int = 0) -> int:
     return int(v)
 
 
-def model_from_dict(data: Any, cls=None, where: str = "model"):
-    """Build a fitted detector from :func:`model_to_dict` output, validating everything."""
-    if cls is None:
-        from mtshapelets.detector import ShapeletEventDetector as cls
+def model_from_dict(data: Any, cls: type, where: str = "model"):
+    """Build a fitted ``cls`` from :func:`model_to_dict` output, validating everything.
+
+    ``cls`` is the estimator class (:class:`~mtshapelets.ShapeletEventDetector`
+    or a subclass): this module knows the JSON, not the estimator, so it
+    never imports it.
+    """
     if not isinstance(data, dict):
         raise ModelError(f"{where}: top level must be a JSON object")
     if data.get("format") != FORMAT:
@@ -217,8 +220,8 @@ def model_from_dict(data: Any, cls=None, where: str = "model"):
     return det
 
 
-def load_model(path: str | PathLike[str], cls=None):
-    """Read and validate a model JSON file."""
+def load_model(path: str | PathLike[str], cls: type):
+    """Read and validate a model JSON file as a fitted ``cls`` (see :func:`model_from_dict`)."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")

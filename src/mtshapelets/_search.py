@@ -1,0 +1,500 @@
+"""The shapelet search of ``fit`` (Alg. 1-3, 5-6): candidates, pruning, thresholds, selection.
+
+Private: :class:`~mtshapelets.ShapeletEventDetector` validates its input and
+parameters and hands them to :func:`search`, which returns the learned
+shapelets.  Everything the search knows while it runs lives in one
+:class:`SearchState`: the series bank, the class labels, the probe cascade,
+the best candidate per class and the gain floors that prune the rest.
+
+The search is exhaustive over every non-empty dimension subset and candidate
+length.  With 30 or more series, BMDs are computed stage by stage over a probe
+cascade of the series and completed only for candidates that can still win
+(exact: the model is the same as without the cascade).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mtshapelets._bank import SeriesBank
+from mtshapelets._kernels import stats as _ks
+from mtshapelets._kernels import threshold as _kt
+from mtshapelets._kernels import windows as _kw
+from mtshapelets.candidates import PRUNING, bank_extrema, class_candidates, cluster_sets
+from mtshapelets.errors import DataError
+from mtshapelets.shapelet import Shapelet
+
+__all__ = [
+    "SearchParams",
+    "SearchResult",
+    "SearchState",
+    "candidate_lengths",
+    "dimension_subsets",
+    "probe_stages",
+    "resolve_sigma_min",
+    "search",
+]
+
+#: candidates per call of the BMD kernel: bounds memory whatever the pruning.
+_CHUNK = 4096
+
+#: from this many training series on, BMDs are computed stage by stage and
+#: completed only for candidates that can still win (see ``_features``).
+_PROBE_MIN = 30
+
+#: the probe cascade: the series fall into 16 residue classes (index modulo
+#: 16), taken in bit-reversed order so that every prefix is spread evenly;
+#: stage ``j`` holds the next ``_PROBE_STAGES[j]`` classes (see :func:`probe_stages`)
+_PROBE_STAGES = (1, 1, 1, 1, 2, 2, 4, 4)
+
+#: candidates per class scored on all series before the rest (``_scout``)
+_SCOUTS = 3
+
+#: a gain bound must fall this far below the floor to prune: a margin over
+#: rounding, so a candidate that reaches the floor exactly is never dropped
+_GAIN_TOL = 1e-12
+
+_THRESHOLD_KINDS = {
+    _kt.KIND_KDE: "kde",
+    _kt.KIND_NO_CROSSING: "no-crossing",
+    _kt.KIND_DEGENERATE: "degenerate",
+    _kt.KIND_PRUNED: "pruned",
+}
+
+
+def candidate_lengths(sl_max: int, n_lengths: int) -> tuple[int, ...]:
+    """``SL = {floor(sl_max * i / n_lengths) : i = 1..n_lengths}``, zeros dropped.
+
+    Examples
+    --------
+    >>> candidate_lengths(50, 3)
+    (16, 33, 50)
+    >>> candidate_lengths(4, 8)
+    (1, 2, 3, 4)
+    """
+    out = sorted({(sl_max * i) // n_lengths for i in range(1, n_lengths + 1)} - {0})
+    if not out:
+        raise ValueError(f"sl_max={sl_max} and n_lengths={n_lengths} give no length >= 1")
+    return tuple(out)
+
+
+def dimension_subsets(n_dims: int) -> list[tuple[int, ...]]:
+    """Every non-empty subset of ``range(n_dims)``, by size then lexicographically.
+
+    Examples
+    --------
+    >>> dimension_subsets(3)
+    [(0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2)]
+    """
+    return [c for r in range(1, n_dims + 1) for c in itertools.combinations(range(n_dims), r)]
+
+
+def probe_stages(n: int) -> list[np.ndarray]:
+    """Split ``range(n)`` into the stages of the probe cascade of the search.
+
+    Indices fall into 16 classes by their value modulo 16, taken in the
+    bit-reversed order 0, 8, 4, 12, 2, 10, 6, 14, 1, 9, ... so that the
+    series known after any stage are spread evenly over the episodes.  The
+    stages take 1, 1, 1, 1, 2, 2, 4 and 4 classes: a sixteenth of the series
+    at a time up to a quarter, then eighths up to a half, then quarters.
+    Empty stages are dropped.
+
+    Examples
+    --------
+    >>> [s.tolist() for s in probe_stages(20)]
+    [[0, 16], [8], [4], [12], [2, 10, 18], [6, 14], [1, 5, 9, 13, 17], [3, 7, 11, 15, 19]]
+    """
+    i = np.arange(n)
+    classes = sum(_PROBE_STAGES)  # a power of two
+    bits = classes.bit_length() - 1
+    residues = [int(f"{r:0{bits}b}"[::-1], 2) for r in range(classes)]
+    out = []
+    k = 0
+    for size in _PROBE_STAGES:
+        take = np.isin(i % classes, residues[k : k + size])
+        out.append(i[take])
+        k += size
+    return [s for s in out if s.shape[0] > 0]
+
+
+def resolve_sigma_min(
+    sigma_min: float | None, series: list[np.ndarray], label_sets: list[frozenset[str]], length: int
+) -> float:
+    """``sigma_min`` as given, or estimated from the episodes with an empty label set.
+
+    The estimate is the largest std of any window of ``length`` samples in
+    the training episodes whose label set is empty (free-space recordings).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> flat = np.zeros((20, 1)); flat[::2] = 1.0
+    >>> resolve_sigma_min(None, [flat], [frozenset()], 4)
+    0.5
+    """
+    if sigma_min is not None:
+        return float(sigma_min)
+    empty = [s for s, lab in zip(series, label_sets, strict=True) if not lab]
+    if not empty:
+        raise DataError(
+            "sigma_min=None needs training episodes with an empty label set (free-space "
+            "recordings) to estimate it from; there are none: pass sigma_min explicitly"
+        )
+    bank = SeriesBank(empty, 0.0)
+    value = _ks.max_window_std(bank.data, bank.offsets, bank.lengths, length)
+    if value < 0:
+        raise DataError(
+            f"sigma_min=None: every episode with an empty label set is shorter than "
+            f"{length} samples, so no window std can be measured; pass sigma_min explicitly"
+        )
+    return float(value)
+
+
+@dataclass(frozen=True)
+class SearchParams:
+    """The hyperparameters the search reads (validated by the estimator)."""
+
+    lengths: tuple[int, ...]
+    d_max: float
+    w_ext: int
+    pruning: str
+    euclid: bool
+    dens_neg: bool
+
+
+@dataclass
+class _Best:
+    ig: float
+    dens: float
+    rank: tuple[int, int, int]
+    shapelet: Shapelet
+
+
+@dataclass
+class SearchState:
+    """Everything the search knows while it runs.
+
+    ``best`` holds the best candidate per class found so far and ``floors``
+    the gain each class has reached: a candidate whose gain bound stays below
+    its class's floor cannot win and is pruned (exact).
+    """
+
+    params: SearchParams
+    bank: SeriesBank
+    y: dict[str, np.ndarray]
+    probe: list[tuple[np.ndarray, SeriesBank]] | None
+    best: dict[str, _Best] = field(default_factory=dict)
+    floors: dict[str, float] = field(default_factory=dict)
+    n_candidates: int = 0
+    n_windows: int = 0
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """What :func:`search` learned."""
+
+    shapelets: dict[str, Shapelet]
+    missing: tuple[str, ...]
+    n_candidates: int
+    n_windows: int
+    class_counts: dict[str, int]
+
+
+def search(
+    bank: SeriesBank,
+    label_sets: list[frozenset[str]],
+    classes: tuple[str, ...],
+    params: SearchParams,
+    progress: Callable[[str], None] | None = None,
+) -> SearchResult:
+    """Learn the best shapelet of every class (Alg. 1) from the series in ``bank``.
+
+    Candidates of every (dimension subset, length) step are generated per
+    class (Alg. 5), clustered (Alg. 6), given their BMD features (Alg. 2) and
+    a threshold (Alg. 3); the highest information gain wins, ties broken by
+    the lower density at the threshold, then by Alg. 1's order.
+    """
+    n = len(bank)
+    probe = None
+    if n >= _PROBE_MIN:
+        probe = [(idx, bank.subset(idx)) for idx in probe_stages(n)]
+    y = {c: np.array([c in lab for lab in label_sets]) for c in classes}
+    state = SearchState(params, bank, y, probe)
+    use_extrema, use_cluster = PRUNING[params.pruning]
+    extrema = bank_extrema(bank, int(params.w_ext)) if use_extrema else None
+    # with clustering the candidates are few: collect them all, scout a first
+    # floor per class, then score (_scout); without, stream
+    scout = probe is not None and use_cluster
+    plan = []
+    subsets = dimension_subsets(bank.n_dims)
+    steps = len(subsets) * len(params.lengths)
+    step = 0
+    for di, dims_t in enumerate(subsets):
+        for li, length in enumerate(params.lengths):
+            step += 1
+            sets = _step_candidates(state, dims_t, length, extrema, use_cluster)
+            if scout:
+                plan.append((di, li, dims_t, sets))
+            else:
+                _score(state, sets, dims_t, di, li)
+            if progress is not None:
+                progress(
+                    f"step {step}/{steps}: dims {dims_t} length {length}, "
+                    f"{state.n_candidates} candidates so far"
+                )
+    if scout:
+        d0s = _scout(state, plan)
+        for k, ((di, li, dims_t, sets), d0) in enumerate(zip(plan, d0s, strict=True)):
+            _score(state, sets, dims_t, di, li, d0)
+            if progress is not None:
+                progress(f"scored {k + 1}/{len(plan)}: dims {dims_t} length {params.lengths[li]}")
+    best = state.best
+    return SearchResult(
+        shapelets={c: best[c].shapelet for c in classes if c in best},
+        missing=tuple(c for c in classes if c not in best),
+        n_candidates=int(state.n_candidates),
+        n_windows=int(state.n_windows),
+        class_counts={c: int(y[c].sum()) for c in classes},
+    )
+
+
+def _step_candidates(state: SearchState, dims_t, length, extrema, use_cluster) -> dict:
+    """Candidates of every class for one (dimension subset, length) step (Alg. 5-6)."""
+    bank = state.bank
+    euclid = state.params.euclid
+    dims = np.array(dims_t, dtype=np.int64)
+    sets = {}
+    for c, yc in state.y.items():
+        positives = np.flatnonzero(yc)
+        state.n_windows += int(np.maximum(bank.lengths[positives] - length + 1, 0).sum())
+        sets[c] = class_candidates(bank, positives, dims, length, extrema, None, euclid)
+    if use_cluster:
+        clustered = cluster_sets(bank, list(sets.values()), float(state.params.d_max), euclid)
+        sets = dict(zip(sets, clustered, strict=True))
+    state.n_candidates += sum(len(cs) for cs in sets.values())
+    return sets
+
+
+def _flatten(sets: dict) -> tuple | None:
+    """Candidates of all classes of one step laid end to end.
+
+    Returns ``(order, owner, local, episodes, starts)``: the classes with
+    candidates, each candidate's index into ``order`` and into its own set,
+    and its episode and start; ``None`` when no class has a candidate.
+    """
+    order = [c for c in sets if len(sets[c]) > 0]
+    if not order:
+        return None
+    owner = np.concatenate([np.full(len(sets[c]), k, dtype=np.int64) for k, c in enumerate(order)])
+    local = np.concatenate([np.arange(len(sets[c])) for c in order])
+    eps = np.concatenate([sets[c].episodes for c in order])
+    starts = np.concatenate([sets[c].starts for c in order])
+    return order, owner, local, eps, starts
+
+
+def _gather(
+    bank: SeriesBank, eps: np.ndarray, starts: np.ndarray, dims: np.ndarray, length: int
+) -> np.ndarray:
+    """z-normalised candidates ``(C, k, l)`` at ``starts`` of episodes ``eps``."""
+    mean, inv = bank.stats(length)
+    pos = bank.offsets[eps] + starts
+    return _kw.gather_znorm(bank.data, mean, inv, dims, pos, length)
+
+
+def _scout(state: SearchState, plan: list) -> list:
+    """Find a first floor per class before any candidate is scored.
+
+    Every candidate's BMDs to the first probe stage are computed (and
+    returned, one matrix per step of ``plan``, for :func:`_score` to reuse);
+    per class the ``_SCOUTS`` candidates that split that stage best are
+    scored on all series, and the best gain among them becomes the class's
+    floor.  It is a gain a real candidate reaches, so pruning against it is
+    exact; it only makes the early steps prune as hard as the late ones.
+    """
+    bank, y, euclid = state.bank, state.y, state.params.euclid
+    idx0, sub0 = state.probe[0]
+    picks: dict[str, list[tuple[float, int, int]]] = {}
+    d0s = []
+    for si, (_, _, dims_t, sets) in enumerate(plan):
+        flat = _flatten(sets)
+        if flat is None:
+            d0s.append(None)
+            continue
+        order, owner, _, eps, starts = flat
+        dims = np.array(dims_t, dtype=np.int64)
+        length = sets[order[0]].length
+        d0 = np.empty((owner.shape[0], idx0.shape[0]))
+        for a in range(0, owner.shape[0], _CHUNK):
+            b = min(a + _CHUNK, owner.shape[0])
+            q = _gather(bank, eps[a:b], starts[a:b], dims, length)
+            d0[a:b] = sub0.bmd(q, dims, euclid)
+        d0s.append(d0)
+        # nothing left unknown: the gain of each candidate's best split of stage 0
+        none_rest = np.zeros(len(order))
+        g0 = _kt.gain_upper_bounds_owned(
+            d0,
+            owner,
+            np.array([y[c][idx0] for c in order]),
+            none_rest,
+            none_rest,
+            np.full(len(order), np.inf),  # exact: the gains rank the scouts
+        )
+        for k, c in enumerate(order):
+            rows = np.flatnonzero(owner == k)
+            top = rows[np.argsort(-g0[rows], kind="stable")[:_SCOUTS]]
+            picks.setdefault(c, []).extend((float(g0[t]), si, int(t)) for t in top)
+    chosen: dict[int, list[tuple[str, int]]] = {}  # step -> (class, row)
+    for c, got in picks.items():
+        got.sort(key=lambda t: (-t[0], t[1], t[2]))
+        for _, si, row in got[:_SCOUTS]:
+            chosen.setdefault(si, []).append((c, row))
+    for si, pairs in sorted(chosen.items()):
+        # one BMD call per step for the scouts of every class
+        _, _, dims_t, sets = plan[si]
+        order, _, _, eps, starts = _flatten(sets)
+        rows = np.array([row for _, row in pairs], dtype=np.int64)
+        dims = np.array(dims_t, dtype=np.int64)
+        q = _gather(bank, eps[rows], starts[rows], dims, sets[order[0]].length)
+        dmat = bank.bmd(q, dims, euclid)
+        for c in dict.fromkeys(c for c, _ in pairs):
+            mine = np.array([k for k, (cc, _) in enumerate(pairs) if cc == c])
+            _, gain, _, _ = _kt.train_many(
+                np.ascontiguousarray(dmat[mine]), y[c], state.params.dens_neg, -np.inf
+            )
+            state.floors[c] = max(state.floors.get(c, -np.inf), float(gain.max()))
+    return d0s
+
+
+def _score(state: SearchState, sets: dict, dims_t, di: int, li: int, d0=None) -> None:
+    """Alg. 2 + Alg. 3 for the candidates of one (dims, length), all classes at once.
+
+    Candidates of every class are scored in chunks of at most ``_CHUNK``
+    (one BMD kernel call each), so memory does not grow with their number.
+    ``d0`` holds their BMDs to the first probe stage when already known.
+    """
+    flat = _flatten(sets)
+    if flat is None:
+        return
+    order, owner, local, eps, starts = flat
+    dims = np.array(dims_t, dtype=np.int64)
+    length = sets[order[0]].length
+    for start in range(0, owner.shape[0], _CHUNK):
+        stop = min(start + _CHUNK, owner.shape[0])
+        q = _gather(state.bank, eps[start:stop], starts[start:stop], dims, length)
+        dmat = _features(
+            state, q, dims, owner[start:stop], order, None if d0 is None else d0[start:stop]
+        )
+        for k, c in enumerate(order):
+            rows = np.flatnonzero(owner[start:stop] == k)
+            rows = rows[~np.isnan(dmat[rows, 0])]  # NaN: pruned on the probe set
+            if rows.shape[0] == 0:
+                continue
+            _choose(state, c, sets[c], q, dmat, rows, local[start:stop], (di, li, dims_t))
+
+
+def _choose(state: SearchState, c: str, cs, q, dmat, rows, local, where) -> None:
+    """Threshold the candidates ``rows`` of class ``c`` and keep the best if it wins."""
+    di, li, dims_t = where
+    # candidates whose best split cannot reach the gain already found are not
+    # given a threshold (exact: they cannot win)
+    floor = state.floors.get(c, -np.inf)
+    delta, gain, dens, kind = _kt.train_many(
+        np.ascontiguousarray(dmat[rows]), state.y[c], state.params.dens_neg, floor
+    )
+    # best of this chunk: higher gain, then lower (log) density, then earlier
+    # in Alg. 1's order (dims, length, candidate)
+    r = int(np.lexsort((local[rows], dens, -gain))[0])
+    if kind[r] == _kt.KIND_PRUNED:
+        return  # every candidate of this chunk was below the floor
+    g, e = float(gain[r]), float(dens[r])
+    rank = (di, li, int(local[rows[r]]))
+    cur = state.best.get(c)
+    if cur is not None and (g, -e, _neg(rank)) <= (cur.ig, -cur.dens, _neg(cur.rank)):
+        return
+    cand = rank[2]
+    shp = Shapelet(
+        label=c,
+        values=q[rows[r]].T,
+        dims=dims_t,
+        delta=float(delta[r]),
+        info_gain=g,
+        density=float(np.exp(e)),
+        provenance={
+            "episode": int(cs.episodes[cand]),
+            "start": int(cs.starts[cand]),
+            "threshold": _THRESHOLD_KINDS[int(kind[r])],
+            "candidates": len(cs),
+            "candidates_before_clustering": int(cs.n_before_clustering),
+        },
+    )
+    state.best[c] = _Best(g, e, rank, shp)
+    state.floors[c] = max(state.floors.get(c, -np.inf), g)
+
+
+def _features(state: SearchState, q, dims, owner, order, d0=None) -> np.ndarray:
+    """Alg. 2: BMD ``(C, N)`` of the candidates ``q`` to every training series.
+
+    With enough series the BMDs are computed stage by stage over the
+    :func:`probe_stages` of the series (a sixteenth at a time up to a
+    quarter, then eighths up to a half, then quarters).  Before each stage, a
+    candidate whose gain bound over every possible placement of the series
+    still unknown (:func:`~mtshapelets._kernels.threshold.gain_upper_bound`)
+    stays below the gain its class already reached cannot win; it is dropped
+    and its row left NaN.  Exact: the model is the same as without the
+    cascade.  ``d0``: the BMDs to the first stage, when already known.
+    """
+    bank, euclid, floors = state.bank, state.params.euclid, state.floors
+    if state.probe is None or not floors:
+        return bank.bmd(q, dims, euclid)
+    n_cand = q.shape[0]
+    dmat = np.full((n_cand, len(bank)), np.nan)
+    need = np.arange(n_cand)
+    known = np.zeros(0, dtype=np.int64)
+    # labels per class of ``order``; classes without a floor never prune
+    has_floor = np.array([c in floors for c in order])
+    floor_of = np.array([floors.get(c, -np.inf) for c in order])
+    y_all = np.array([state.y[c] for c in order])
+    for s, (idx, sub) in enumerate(state.probe):
+        if s > 0:
+            need = _prune(dmat, need, known, owner, y_all, has_floor, floor_of)
+            if need.shape[0] == 0:
+                break
+        if s == 0 and d0 is not None:
+            d = d0
+        else:
+            d = sub.bmd(np.ascontiguousarray(q[need]), dims, euclid)
+        dmat[np.ix_(need, idx)] = d
+        known = np.concatenate([known, idx])
+    done = np.zeros(n_cand, dtype=bool)
+    if known.shape[0] == len(bank):
+        done[need] = True
+    dmat[~done] = np.nan
+    return dmat
+
+
+def _prune(dmat, need, known, owner, y_all, has_floor, floor_of) -> np.ndarray:
+    """Keep the candidates of ``need`` whose gain bound can still reach their floor."""
+    unknown = np.ones(dmat.shape[1], dtype=bool)
+    unknown[known] = False
+    yu = y_all[:, unknown]
+    cand = need[has_floor[owner[need]]]
+    ub = _kt.gain_upper_bounds_owned(
+        np.ascontiguousarray(dmat[np.ix_(cand, known)]),
+        owner[cand],
+        np.ascontiguousarray(y_all[:, known]),
+        yu.sum(axis=1).astype(np.float64),
+        (~yu).sum(axis=1).astype(np.float64),
+        # only whether a bound reaches the floor matters: stop there
+        floor_of - _GAIN_TOL,
+    )
+    drop = np.zeros(dmat.shape[0], dtype=bool)
+    drop[cand[ub < floor_of[owner[cand]] - _GAIN_TOL]] = True
+    return need[~drop[need]]
+
+
+def _neg(rank: tuple[int, ...]) -> tuple[int, ...]:
+    return tuple(-v for v in rank)
