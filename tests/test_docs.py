@@ -56,7 +56,7 @@ def test_readme_examples_parse(argv):
 def test_readme_make_targets_exist():
     makefile = (ROOT / "Makefile").read_text(encoding="utf-8")
     text = README.read_text(encoding="utf-8")
-    for target in re.findall(r"`make ([a-z-]+)`", text) + ["demo", "test"]:
+    for target in [*re.findall(r"`make ([a-z-]+)`", text), "demo", "test"]:
         assert re.search(rf"^{target}:", makefile, flags=re.M), f"no make target {target}"
     assert text.index("make demo") < text.index("## Python")
     assert text.index("make test") < text.index("## Python")
@@ -88,7 +88,8 @@ def test_docs_do_not_point_outside_the_repository(path):
     text = path.read_text(encoding="utf-8")
     for pattern, what in _OUTSIDE:
         m = pattern.search(text)
-        assert m is None, f"{path.name} mentions {what!r}: ...{text[m.start() - 40 : m.end() + 40]}..."
+        where = "" if m is None else text[max(0, m.start() - 40) : m.end() + 40]
+        assert m is None, f"{path.name} mentions {what!r}: ...{where}..."
     for m in re.finditer(r"(?<![\w.])((?:\.\./)+)[\w.-]*", text):
         target = (path.parent / m.group(0)).resolve()
         assert target.is_relative_to(ROOT), f"{path.name}: {m.group(0)!r} leaves the repository"

@@ -29,7 +29,7 @@ of ``max(l)`` samples shared by all shapelets) and the last ``2 k + 1``
 profile values.  The window statistics are recomputed two-pass over the
 ring on every sample, which costs ``O(l)`` like the distance itself and keeps
 the profile bit-identical to the offline kernel (see
-``docs/decisions.md, Streaming``).
+``docs/decisions/streaming-bit-exact.md``).
 """
 
 from __future__ import annotations

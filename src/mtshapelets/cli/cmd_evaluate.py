@@ -1,9 +1,9 @@
 """``mtshapelets evaluate``: cross-validated event detection (Table I).
 
 Prints the per-class table on stdout, one progress line per fold on stderr
-(none with ``-q``),
-and with ``--json OUT`` writes the SPEC §5.1 document (only when everything
-succeeded; the file appears whole or not at all).
+(none with ``-q``), and with ``--json OUT`` writes the evaluation JSON of
+``docs/formats.md`` (only when everything succeeded; the file appears whole
+or not at all).
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="table format on stdout (default text)",
     )
     parser.add_argument(
-        "--json", metavar="OUT", help="also write the results as JSON (SPEC §5.1) to OUT"
+        "--json", metavar="OUT", help="also write the results as JSON (see docs/formats.md) to OUT"
     )
     add_quiet_argument(parser)
     add_learning_arguments(parser)

@@ -302,7 +302,7 @@ def _parse_header(
 
 
 def _infer_rate(times: list[np.ndarray]) -> float:
-    """Infer the sampling rate from the ``t`` column (see docs/decisions.md, Data I/O)."""
+    """Infer the sampling rate from the ``t`` column (docs/decisions/dbcsv-rate-and-times.md)."""
     diffs = [d[d > 0] for d in (np.diff(t) for t in times if t.size >= 2)]
     diffs = [d for d in diffs if d.size]
     if not diffs:

@@ -3,7 +3,7 @@
 A :class:`Scenario` holds ranges from which every recording draws its own
 values (uniformly), multipliers of the noise sources, and the mix of
 recording kinds.  The defaults reproduce the paper's setup (§III-A) and the
-composition of its data set (Table I); see ``docs/decisions.md, Simulator``
+composition of its data set (Table I); see ``docs/decisions/sim-*.md``
 for where each number comes from.
 """
 
@@ -112,7 +112,7 @@ class Scenario:
     speed : (float, float), default (0.046, 0.055)
         Wiping speed along the straight line (m/s).  The paper's
         0.46--0.55 m/s contradicts 93 min over 460 episodes; the default
-        reads it as 0.046--0.055 m/s (``docs/decisions.md, Simulator``).
+        reads it as 0.046--0.055 m/s (``docs/decisions/sim-wiping-speed.md``).
     wipe_length : (float, float), default (0.20, 0.45)
         Length of the straight-line wipe (m).  Kinds that need room (three
         screws, a box beside the path) draw from the upper part.
