@@ -142,12 +142,13 @@ def _documented_keys(marker):
 
 
 @pytest.fixture(scope="module")
-def model_dict():
+def model_dict(tmp_path_factory):
     series, labels, _ = toy_dataset(seed=3, n=24)
     det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=8)
     det.fit(series, labels, rate=25.0, dim_names=("x", "y", "z"))
-    # the round trip through a file is what users get
-    return json.loads(json.dumps(det.to_dict()))
+    path = tmp_path_factory.mktemp("model") / "model.json"
+    det.save(path)  # the file users get
+    return json.loads(path.read_text(encoding="utf-8"))
 
 
 def test_formats_documents_every_model_key(model_dict):
