@@ -1,4 +1,4 @@
-"""Tests of db.csv reading and writing (SPEC §1, §2.1)."""
+"""Tests of db.csv reading and writing (docs/formats.md)."""
 
 from __future__ import annotations
 

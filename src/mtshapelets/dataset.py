@@ -1,4 +1,4 @@
-"""Episodes and data sets: the data model of SPEC §1.
+"""Episodes and data sets: the data model (formats in ``docs/formats.md``).
 
 An :class:`Episode` is one multidimensional time series of shape ``(n, D)``
 with the set of event classes that occurred in it and, optionally, the sample

@@ -1,11 +1,11 @@
-"""Evaluation of contact-event detection (paper §IV-A, SPEC §4).
+"""Evaluation of contact-event detection (paper §IV-A).
 
 * :func:`match_events`: Alg. 7, matching predicted to true event indices.
 * :func:`evaluate_detector`: per-class TP/FP/FN/TN, precision, recall and
   Δtime of a fitted detector on a test set.
 * :func:`cross_validate`: k-fold or train-fraction evaluation with fit times
   and candidate counts; :meth:`CrossValidationResult.to_json_dict` is the
-  ``evaluate --json`` schema (SPEC §5.1).
+  ``evaluate --json`` schema (``docs/formats.md``).
 * :func:`kfold_indices`, :func:`train_test_indices`, :func:`train_test_split`:
   seeded splits over episodes.
 * :func:`metrics_table`, :func:`pruning_table`: Table I and Table II as text

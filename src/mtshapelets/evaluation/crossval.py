@@ -109,7 +109,7 @@ class CrossValidationResult:
         return self.evaluation.average
 
     def to_json_dict(self) -> dict[str, Any]:
-        """Return the ``evaluate --json`` document of SPEC §5.1.
+        """Return the ``evaluate --json`` document (docs/formats.md).
 
         Keys: ``params``, ``split``, ``fit_seconds`` (one per fold),
         ``candidates`` (mean per fold, a float), ``classes`` (label ->

@@ -139,7 +139,7 @@ class ClassMetrics:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """Return the class entry of the ``evaluate --json`` schema (SPEC §5.1).
+        """Return the class entry of the ``evaluate --json`` schema (docs/formats.md).
 
         Undefined values (``nan``) become ``None``.
         """
@@ -249,7 +249,7 @@ class EvaluationResult:
         return total
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"classes": {label: {...}}, "average": {...}}`` as in SPEC §5.1."""
+        """``{"classes": {label: {...}}, "average": {...}}`` as in ``evaluate --json``."""
         return {
             "classes": {label: m.to_dict() for label, m in self.classes.items()},
             "average": {k: _json_float(v) for k, v in self.average.items()},

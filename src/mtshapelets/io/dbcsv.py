@@ -1,4 +1,4 @@
-"""Reading and writing the ``db.csv`` format of the paper's data set (SPEC §2.1).
+"""Reading and writing the ``db.csv`` format of the paper's data set (docs/formats.md).
 
 One episode per row, ``;``-separated, header ``t;x;y;z;label;time_stamps``
 (or ``t;<dim1>;...;<dimD>;label;time_stamps`` for other dimensions, e.g. a
@@ -342,7 +342,7 @@ def load_db_csv(
     rate: float | None = None,
     dim_names: Sequence[str] | None = None,
 ) -> Dataset:
-    r"""Load a ``db.csv`` file (SPEC §2.1) into a :class:`~mtshapelets.Dataset`.
+    r"""Load a ``db.csv`` file (docs/formats.md) into a :class:`~mtshapelets.Dataset`.
 
     Parameters
     ----------
