@@ -17,7 +17,8 @@ FORMATS = ROOT / "docs" / "formats.md"
 
 
 def _doc_files():
-    return [README, ROOT / "CHANGELOG.md", *sorted((ROOT / "docs").rglob("*.md"))]
+    docs = sorted((ROOT / "docs").rglob("*.md"))
+    return [README, ROOT / "CHANGELOG.md", ROOT / "benchmarks" / "README.md", *docs]
 
 
 def _code_blocks(text, lang):
