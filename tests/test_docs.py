@@ -132,6 +132,16 @@ def test_decision_index_lists_every_record():
     assert not (ROOT / "docs" / "decisions.md").exists()
 
 
+@pytest.mark.parametrize(
+    "path",
+    sorted(p for p in (ROOT / "docs" / "decisions").glob("*.md") if p.name != "README.md"),
+    ids=lambda p: p.name,
+)
+def test_decision_records_have_the_four_sections(path):
+    headings = re.findall(r"^## (\w+)", path.read_text(encoding="utf-8"), flags=re.M)
+    assert headings[:4] == ["Context", "Options", "Measurement", "Choice"], path.name
+
+
 # ------------------------------------------------------------ model JSON schema
 def _documented_keys(marker):
     """First-column keys of the table after ``<!-- model-keys: marker -->`` in formats.md."""
