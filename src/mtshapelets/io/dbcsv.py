@@ -1,4 +1,4 @@
-"""Reading and writing the ``db.csv`` format of the paper's data set (SPEC §2.1).
+"""Reading and writing the ``db.csv`` format of the paper's data set (docs/formats.md).
 
 One episode per row, ``;``-separated, header ``t;x;y;z;label;time_stamps``
 (or ``t;<dim1>;...;<dimD>;label;time_stamps`` for other dimensions, e.g. a
@@ -302,7 +302,7 @@ def _parse_header(
 
 
 def _infer_rate(times: list[np.ndarray]) -> float:
-    """Infer the sampling rate from the ``t`` column (see docs/decisions.md, Data I/O)."""
+    """Infer the sampling rate from the ``t`` column (docs/decisions/dbcsv-rate-and-times.md)."""
     diffs = [d[d > 0] for d in (np.diff(t) for t in times if t.size >= 2)]
     diffs = [d for d in diffs if d.size]
     if not diffs:
@@ -342,7 +342,7 @@ def load_db_csv(
     rate: float | None = None,
     dim_names: Sequence[str] | None = None,
 ) -> Dataset:
-    r"""Load a ``db.csv`` file (SPEC §2.1) into a :class:`~mtshapelets.Dataset`.
+    r"""Load a ``db.csv`` file (docs/formats.md) into a :class:`~mtshapelets.Dataset`.
 
     Parameters
     ----------
