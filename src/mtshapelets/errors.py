@@ -7,7 +7,7 @@ where the problem is a bad value, so generic handlers keep working.
 
 from __future__ import annotations
 
-__all__ = ["DataError", "ModelError", "MtsError", "NotFittedError"]
+__all__ = ["DataError", "ModelError", "MtsError", "NotFittedError", "TimeStampWarning"]
 
 
 class MtsError(Exception):
@@ -24,3 +24,7 @@ class ModelError(MtsError, ValueError):
 
 class NotFittedError(MtsError, AttributeError):
     """An estimator was used before :meth:`fit` (or :meth:`load`)."""
+
+
+class TimeStampWarning(UserWarning):
+    """A sample's time stamp repeats or goes back; the sample was skipped (or re-sorted)."""

@@ -30,23 +30,63 @@ profile values.  The window statistics are recomputed two-pass over the
 ring on every sample, which costs ``O(l)`` like the distance itself and keeps
 the profile bit-identical to the offline kernel (see
 ``docs/decisions.md, Streaming``).
+
+Sample times
+------------
+A stream that drops samples (a loaded network, a busy logger) keeps its
+clock when every sample comes with its time: ``update(x, t=...)`` with the
+detector built for the model's sampling rate (``rate=``, or
+:meth:`StreamingDetector.from_model`).  Each sample is placed on the model's
+grid relative to the previous one (:func:`mtshapelets._clock.grid_step`:
+``round((t - phase) * rate)`` steps after the grid time ``phase`` of the
+previous sample, a phase that follows the stamps slowly), so the jitter of
+single stamps moves nothing and a clock that runs a little fast or slow
+never accumulates an error.  The grid samples in between
+(a short gap) are filled by linear interpolation between the two samples
+around it; a gap longer than ``max_gap`` seconds ends the series there (the
+events among its last offsets are reported as by :meth:`finish`), resets the
+detector and is recorded in :attr:`StreamingDetector.gaps`.  A time that does
+not advance the clock by at least half a period (a duplicate, a sample out of
+order) is skipped with a :class:`TimeStampWarning` that names it.  Events
+then carry their time on the sensor clock (:class:`TimedEvent`) and an
+``index`` on the grid counted from the stream's first sample, gaps included
+(the time of a sample is its grid time, which differs from its stamp by the
+smoothed-out jitter).
+The choice of interpolation and the default ``max_gap`` are measured in
+``docs/decisions/streaming-clock.md``.  Without times nothing of this
+applies: every sample is the next grid sample, as before.
 """
 
 from __future__ import annotations
 
+import math
+import warnings
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import types
 
 from mtshapelets._bank import check_metric, check_sigma_min
+from mtshapelets._clock import grid_step
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import streaming as _kst
 from mtshapelets.detection import minima_order
-from mtshapelets.errors import DataError
+from mtshapelets.errors import DataError, TimeStampWarning
 from mtshapelets.shapelet import Event, Shapelet
 
-__all__ = ["StreamingDetector", "confirmation_latency"]
+__all__ = [
+    "Gap",
+    "StreamingDetector",
+    "TimeStampWarning",
+    "TimedEvent",
+    "confirmation_latency",
+]
+
+#: Default ``max_gap`` in lengths of the model's longest shapelet (measured in
+#: ``docs/decisions/streaming-clock.md``).
+MAX_GAP_SHAPELETS = 2.0
 
 _F64 = np.dtype(np.float64)
 
@@ -85,6 +125,85 @@ def _entry_point(dispatcher: object, sig: object) -> object:
     return entry if callable(entry) else dispatcher
 
 
+@dataclass(frozen=True)
+class TimedEvent(Event):
+    """An :class:`~mtshapelets.Event` of a stream fed with sample times.
+
+    ``index`` counts grid samples from the stream's first sample (filled
+    samples and the grid samples of a long gap included) and ``time`` is the
+    event's time on the sensor clock, in the unit of the times given
+    (seconds): the time of the sample at ``index``, interpolated where that
+    sample was filled in.
+
+    Examples
+    --------
+    >>> TimedEvent("push", 42, 0.12, 16, 101.68)
+    TimedEvent(label='push', index=42, distance=0.12, latency=16, time=101.68)
+    """
+
+    time: float = math.nan
+
+
+@dataclass(frozen=True)
+class Gap:
+    """A gap in a time-stamped stream longer than ``max_gap``: the detector was reset.
+
+    Attributes
+    ----------
+    start : float
+        Time of the last sample before the gap.
+    end : float
+        Time of the first sample after it.
+    index : int
+        Grid index (counted like :attr:`TimedEvent.index`) of that sample,
+        the first of the new series.
+    missing : int
+        Grid samples that lie inside the gap, never seen by the detector.
+
+    Examples
+    --------
+    >>> Gap(start=1.2, end=3.0, index=75, missing=44).duration
+    1.8
+    """
+
+    start: float
+    end: float
+    index: int
+    missing: int
+
+    @property
+    def duration(self) -> float:
+        """``end - start``: seconds between the samples on either side."""
+        return self.end - self.start
+
+
+class _Clock:
+    """The time-keeping state of a stream fed with sample times (see ``Sample times``)."""
+
+    __slots__ = ("base", "g_last", "gaps", "phase", "ring", "t_last", "tau", "x_last")
+
+    def __init__(self, ring: int) -> None:
+        self.ring = ring
+        self.tau = np.empty(ring)  # time of grid sample g at tau[g % ring]
+        self.t_last: float | None = None
+        self.x_last: np.ndarray | None = None
+        self.phase = 0.0  # grid time of the last sample (_clock.grid_step)
+        self.g_last = -1  # grid index of the last sample fed
+        self.base = 0  # grid index of the detector's sample 0
+        self.gaps: list[Gap] = []
+
+
+def _fill_rows(
+    x0: np.ndarray, x1: np.ndarray, t0: float, t1: float, steps: int, fill: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the ``steps - 1`` grid samples strictly between two samples and their times."""
+    frac = np.arange(1, steps) / steps
+    times = t0 + frac * (t1 - t0)
+    if fill == "hold":
+        return np.repeat(x0[None, :], steps - 1, axis=0), times
+    return x0[None, :] + frac[:, None] * (x1 - x0)[None, :], times
+
+
 class StreamingDetector:
     """Online Alg. 4: events as soon as they are confirmed, equal to offline detection.
 
@@ -103,6 +222,14 @@ class StreamingDetector:
         length (:func:`mtshapelets.detection.minima_order`).
     n_dims : int
         Dimensions ``D`` of every sample.
+    rate : float, optional
+        The model's sampling rate in Hz: the grid that samples given with
+        times (``update(x, t=...)``) are placed on.  Needed only for those.
+    max_gap : float, optional
+        Longest time in seconds between two consecutive samples that is
+        filled in; a longer gap resets the detector (see ``Sample times`` in
+        the module docs).  Default: ``MAX_GAP_SHAPELETS`` times the longest
+        shapelet, in seconds at ``rate``.  ``math.inf`` fills every gap.
 
     Notes
     -----
@@ -128,6 +255,16 @@ class StreamingDetector:
     >>> events += stream.finish()
     >>> [(e.label, e.index, e.latency) for e in events]
     [('bump', 14, 18), ('bump', 43, 14)]
+
+    The same series at 10 Hz with times, two samples lost (filled in):
+
+    >>> stream = StreamingDetector([s], sigma_min=0.1, n_dims=2, rate=10.0)
+    >>> t = 100.0 + np.arange(58) / 10
+    >>> keep = np.ones(58, dtype=bool)
+    >>> keep[[20, 40]] = False
+    >>> events = stream.update(series[keep], t=t[keep]) + stream.finish()
+    >>> [(e.label, e.index, round(e.time, 3)) for e in events]
+    [('bump', 14, 101.4), ('bump', 43, 104.3)]
     """
 
     def __init__(
@@ -138,6 +275,8 @@ class StreamingDetector:
         metric: str = "manhattan",
         minima_window: float = 0.5,
         n_dims: int,
+        rate: float | None = None,
+        max_gap: float | None = None,
     ) -> None:
         euclid = check_metric(metric)
         sig = check_sigma_min(sigma_min)
@@ -171,6 +310,64 @@ class StreamingDetector:
         f = int(self._I[_kst.H_F_OUTD])
         self._out_d = self._F[f : f + n_shp]
         self._one = _entry_point(_kst.update_one, _SIG_ONE)
+        self._rate, self._max_gap = self._check_clock(rate, max_gap)
+        self._fill = "linear"  # measured against "hold": docs/decisions/streaming-clock.md
+        self._clock: _Clock | None = None  # set by the first update with times
+
+    def _check_clock(
+        self, rate: float | None, max_gap: float | None
+    ) -> tuple[float | None, float | None]:
+        if rate is not None:
+            if isinstance(rate, bool) or not isinstance(rate, int | float | np.number):
+                raise ValueError(f"rate must be a positive number of Hz, got {rate!r}")
+            if not (math.isfinite(rate) and rate > 0):
+                raise ValueError(f"rate must be a positive number of Hz, got {rate!r}")
+            rate = float(rate)
+        if max_gap is not None:
+            if isinstance(max_gap, bool) or not isinstance(max_gap, int | float | np.number):
+                raise ValueError(f"max_gap must be a positive number of seconds, got {max_gap!r}")
+            if not max_gap > 0:
+                raise ValueError(f"max_gap must be a positive number of seconds, got {max_gap!r}")
+            max_gap = float(max_gap)
+        elif rate is not None:
+            longest = max((s.length for s in self._shapelets), default=1)
+            max_gap = MAX_GAP_SHAPELETS * longest / rate
+        return rate, max_gap
+
+    @classmethod
+    def from_model(
+        cls, model: Any, *, rate: float | None = None, max_gap: float | None = None
+    ) -> StreamingDetector:
+        """Build the streaming detector of a fitted model, on the model's sampling grid.
+
+        Like :meth:`mtshapelets.ShapeletEventDetector.stream`, with ``rate``
+        (default: the rate the model was fitted with, ``model.rate_``) and
+        ``max_gap`` set for samples given with times.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from mtshapelets import ShapeletEventDetector
+        >>> x = [np.r_[np.zeros(20), np.hanning(8), np.zeros(20)][:, None] for _ in range(4)]
+        >>> x += [np.zeros((48, 1)) + 0.01 * np.arange(48)[:, None] for _ in range(4)]
+        >>> y = [{"bump"}] * 4 + [set()] * 4
+        >>> det = ShapeletEventDetector(sl_max=10, n_lengths=1).fit(x, y, rate=50.0)
+        >>> stream = StreamingDetector.from_model(det)
+        >>> stream.rate, stream.max_gap
+        (50.0, 0.4)
+        """
+        base = model.stream()
+        if rate is None:
+            rate = getattr(model, "rate_", None)
+        return cls(
+            base.shapelets,
+            sigma_min=base.sigma_min,
+            metric=base.metric,
+            minima_window=base.minima_window,
+            n_dims=base.n_dims,
+            rate=rate,
+            max_gap=max_gap,
+        )
 
     # ------------------------------------------------------------------ state
     @staticmethod
@@ -302,6 +499,24 @@ class StreamingDetector:
         return self._minima_window
 
     @property
+    def rate(self) -> float | None:
+        """Sampling rate (Hz) of the grid that time-stamped samples are placed on."""
+        return self._rate
+
+    @property
+    def max_gap(self) -> float | None:
+        """Longest gap (s) between two time-stamped samples that is filled in."""
+        return self._max_gap
+
+    @property
+    def gaps(self) -> tuple[Gap, ...]:
+        """The gaps longer than :attr:`max_gap` since the stream began, oldest first.
+
+        Each reset the detector; cleared by :meth:`reset` and :meth:`finish`.
+        """
+        return () if self._clock is None else tuple(self._clock.gaps)
+
+    @property
     def n_seen(self) -> int:
         """Samples consumed since construction or the last :meth:`reset`/:meth:`finish`."""
         return int(self._I[_kst.H_N])
@@ -330,17 +545,36 @@ class StreamingDetector:
         )
 
     # ----------------------------------------------------------------- update
-    def update(self, x: np.ndarray) -> list[Event]:
+    def update(self, x: np.ndarray, t: float | np.ndarray | None = None) -> list[Event]:
         """Consume one sample ``(D,)`` or a block ``(B, D)``; return the events it confirms.
 
         Events come in the order they were confirmed (then by index and
         label); each has ``latency`` set.  An empty block returns ``[]``.
 
+        Parameters
+        ----------
+        x : array_like of shape (D,) or (B, D)
+            One sample or a block of samples.
+        t : float or array_like of shape (B,), optional
+            The time of each sample in seconds on the sensor clock (needs
+            ``rate``).  Gaps are then filled onto the grid or, when longer
+            than ``max_gap``, reset the detector; events are
+            :class:`TimedEvent`.  Once a stream has been fed with times,
+            every update needs them (until :meth:`reset`).
+
         Raises
         ------
         DataError
-            If the shape is not ``(D,)``/``(B, D)`` or a value is NaN/inf;
-            the state is then unchanged.
+            If the shape is not ``(D,)``/``(B, D)``, a value or time is
+            NaN/inf, or times are given to a detector without a ``rate``
+            (or left out on a stream fed with times); the state is then
+            unchanged.
+
+        Warns
+        -----
+        TimeStampWarning
+            For each sample whose time does not advance the clock by half a
+            grid period at least (a duplicate, out of order); it is skipped.
 
         Examples
         --------
@@ -351,15 +585,165 @@ class StreamingDetector:
         []
         >>> stream.n_seen
         3
+
+        With times, a lost sample is filled in and a repeated time skipped:
+
+        >>> import warnings
+        >>> stream = StreamingDetector([s], sigma_min=0.1, n_dims=1, rate=25.0)
+        >>> with warnings.catch_warnings(record=True) as caught:
+        ...     warnings.simplefilter("always")
+        ...     _ = stream.update(np.zeros((4, 1)), t=[0.0, 0.04, 0.12, 0.12])
+        >>> stream.n_seen, str(caught[0].message)
+        (4, 'time 0.12 repeats the time of the previous sample: sample skipped')
         """
-        if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (self._n_dims,):
-            n = self._one(x, self._F, self._I)
-            if n == 0:
-                return []
-            if n < 0:
-                self._raise_nonfinite(x[None], -1 - n)
-            return self._events(self._out_i, self._out_d, n)
-        return self._update_slow(x)
+        if t is None and self._clock is None:
+            if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (self._n_dims,):
+                n = self._one(x, self._F, self._I)
+                if n == 0:
+                    return []
+                if n < 0:
+                    self._raise_nonfinite(x[None], -1 - n)
+                return self._events(self._out_i, self._out_d, n)
+            return self._update_slow(x)
+        return self._update_timed(x, t)
+
+    # ----------------------------------------------------------- sample times
+    def _start_clock(self, t: object) -> _Clock:
+        if t is None:
+            raise DataError(
+                "this stream was fed with sample times: pass t= on every update "
+                "(or call reset() to start a stream without times)"
+            )
+        if self._rate is None or self._max_gap is None:
+            raise DataError(
+                "update(x, t=...) needs the model's sampling rate: build the detector with "
+                "rate=HZ (StreamingDetector.from_model takes the rate the model was fitted with)"
+            )
+        if self._clock is None:
+            if self.n_seen:
+                raise DataError(
+                    f"this stream was fed {self.n_seen} samples without times; call reset() "
+                    "before feeding samples with times"
+                )
+            self._clock = _Clock(self.max_latency + 2)
+        return self._clock
+
+    def _as_timed_block(self, x: object, t: object) -> tuple[np.ndarray, np.ndarray]:
+        """``x`` as a finite ``(B, D)`` float block and ``t`` as finite ``(B,)`` times."""
+        dd = self._n_dims
+        try:
+            arr = np.asarray(x, dtype=np.float64)
+            times = np.asarray(t, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise DataError(
+                f"update() expects a sample ({dd},) or a block (B, {dd}) of numbers and "
+                f"numeric times: {exc}"
+            ) from None
+        if arr.ndim == 1 and arr.shape[0] == dd:
+            arr = arr[None, :]
+            if times.ndim != 0:
+                raise DataError(f"one sample needs one time t, got an array of shape {times.shape}")
+            times = times.reshape(1)
+        elif arr.ndim != 2 or arr.shape[1] != dd:
+            raise DataError(
+                f"update() expects a sample of shape ({dd},) or a block (B, {dd}), "
+                f"got shape {arr.shape}; the stream has n_dims={dd}"
+            )
+        elif times.shape != (arr.shape[0],):
+            raise DataError(
+                f"a block of {arr.shape[0]} samples needs times of shape ({arr.shape[0]},), "
+                f"got {times.shape}"
+            )
+        if not np.isfinite(arr).all():
+            self._raise_nonfinite(arr, int(np.flatnonzero(~np.isfinite(arr))[0]))
+        if not np.isfinite(times).all():
+            row = int(np.flatnonzero(~np.isfinite(times))[0])
+            raise DataError(
+                f"time {float(times[row])} of row {row} is not finite; nothing of this input "
+                "was consumed"
+            )
+        return arr, times
+
+    def _update_timed(self, x: object, t: object) -> list[Event]:
+        clock = self._start_clock(t)
+        block, times = self._as_timed_block(x, t)
+        period = 1.0 / float(self._rate)  # type: ignore[arg-type]
+        max_gap = float(self._max_gap)  # type: ignore[arg-type]
+        events: list[Event] = []
+        rows: list[np.ndarray] = []
+        taus: list[np.ndarray] = []
+        for j in range(block.shape[0]):
+            tj = float(times[j])
+            xj = block[j].copy()
+            phase = tj
+            if clock.t_last is None:
+                clock.g_last = 0
+            else:
+                dt = tj - clock.t_last
+                steps, phase = grid_step(clock.phase, tj, period) if dt > 0 else (0, 0.0)
+                if steps < 1:
+                    warnings.warn(_skip_message(tj, clock.t_last, period), TimeStampWarning, 3)
+                    continue
+                if dt > max_gap:
+                    events += self._feed(rows, taus)
+                    rows, taus = [], []
+                    events += self._timed(self._finish_raw())
+                    clock.gaps.append(Gap(clock.t_last, tj, clock.g_last + steps, steps - 1))
+                    clock.base = clock.g_last + steps
+                    phase = tj  # a new series: its clock starts at its first sample
+                elif steps > 1:
+                    fx, ft = _fill_rows(clock.x_last, xj, clock.phase, phase, steps, self._fill)
+                    rows.append(fx)
+                    taus.append(ft)
+                clock.g_last += steps
+            rows.append(xj[None, :])
+            taus.append(np.array([phase]))
+            clock.t_last, clock.x_last, clock.phase = tj, xj, phase
+        events += self._feed(rows, taus)
+        return events
+
+    def _feed(self, rows: list[np.ndarray], taus: list[np.ndarray]) -> list[Event]:
+        """Run grid samples (and their times) through the detector; timed events."""
+        if not rows:
+            return []
+        clock = self._clock
+        assert clock is not None
+        block = np.concatenate(rows) if len(rows) > 1 else rows[0]
+        tb = np.concatenate(taus) if len(taus) > 1 else taus[0]
+        local0 = self.n_seen
+        ring = clock.ring
+        keep = min(ring, local0)  # earlier samples an event of this block may sit on
+        before = (clock.base + np.arange(local0 - keep, local0)) % ring
+        tau_all = np.concatenate([clock.tau[before], tb])
+        events = self._update_slow(block)
+        last = np.arange(max(0, tb.shape[0] - ring), tb.shape[0])
+        clock.tau[(clock.base + local0 + last) % ring] = tb[last]
+        first = local0 - keep
+        return [
+            TimedEvent(
+                e.label,
+                clock.base + e.index,
+                e.distance,
+                e.latency,
+                float(tau_all[e.index - first]),
+            )
+            for e in events
+        ]
+
+    def _timed(self, events: list[Event]) -> list[Event]:
+        """Return timed copies of events among the last samples fed (times from the ring)."""
+        clock = self._clock
+        assert clock is not None
+        return [
+            TimedEvent(
+                e.label,
+                clock.base + e.index,
+                e.distance,
+                e.latency,
+                float(clock.tau[(clock.base + e.index) % clock.ring]),
+            )
+            for e in events
+        ]
 
     def _update_slow(self, x: object) -> list[Event]:
         try:
@@ -433,11 +817,19 @@ class StreamingDetector:
         >>> stream.n_seen
         0
         """
+        events = self._finish_raw()
+        if self._clock is not None:
+            events = self._timed(events)
+        self.reset()
+        return events
+
+    def _finish_raw(self) -> list[Event]:
+        """Return the events among the last offsets; the detector (not the clock) restarts."""
         cap = sum(self._orders)
         out_i = np.empty((cap, 3), dtype=np.int64)
         out_d = np.empty(cap)
         n = _kst.finish(self._F, self._I, out_i, out_d)
-        self.reset()
+        self._I[_kst.H_N] = 0
         return self._events(out_i, out_d, n) if n else []
 
     def reset(self) -> None:
@@ -455,3 +847,19 @@ class StreamingDetector:
         """
         # every other value is written before it is read again
         self._I[_kst.H_N] = 0
+        self._clock = None
+
+
+def _skip_message(t: float, t_last: float, period: float) -> str:
+    """Why a time-stamped sample does not advance the clock."""
+    if t == t_last:
+        return f"time {t!r} repeats the time of the previous sample: sample skipped"
+    if t < t_last:
+        return (
+            f"time {t!r} is before the previous sample's time {t_last!r} (out of order): "
+            "sample skipped"
+        )
+    return (
+        f"time {t!r} is only {t - t_last:.3g} s after the previous sample and falls on its "
+        f"grid sample (the model's sampling period is {period:.3g} s): sample skipped"
+    )
