@@ -26,15 +26,26 @@ Conventions
 
 from __future__ import annotations
 
+import itertools
+import math
+import warnings
 from fractions import Fraction
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from scipy import signal, special
 
-from mtshapelets.errors import DataError
+from mtshapelets._clock import grid_step
+from mtshapelets.errors import DataError, TimeStampWarning
 
-__all__ = ["motion_frame_basis", "resample", "to_motion_frame"]
+__all__ = [
+    "StampedSegment",
+    "motion_frame_basis",
+    "resample",
+    "resample_stamped",
+    "to_motion_frame",
+]
 
 #: Tolerance on ``R.T @ R == I`` and ``det(R) == 1`` for rotation matrices.
 _ORTHO_TOL = 1e-6
@@ -481,3 +492,193 @@ def resample(series: object, rate_in: float, rate_out: float) -> np.ndarray:
             out = _resample_sinc(x, r_in, r_out, f_pass, f_stop, n_out)
     out = np.ascontiguousarray(out)
     return out[:, 0] if one_d else out
+
+
+# ---------------------------------------------------------------------------
+# resampling by time stamp
+# ---------------------------------------------------------------------------
+class StampedSegment(NamedTuple):
+    """One stretch without a long gap of a time-stamped series, on a uniform grid.
+
+    Attributes
+    ----------
+    index : int
+        Grid index (at the output rate) of the first sample, counted from the
+        first time stamp of the whole series: ``round((times[0] - t_first) * rate_out)``.
+    times : ndarray of shape (m,)
+        Time of each sample on the sensor clock (interpolated between the
+        stamps of the samples kept).
+    values : ndarray of shape (m, D)
+        The samples at ``rate_out``.
+    """
+
+    index: int
+    times: np.ndarray
+    values: np.ndarray
+
+
+def _stamped_input(times: object, series: object) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        t = np.asarray(times, dtype=np.float64)
+        x = np.asarray(series, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise DataError(f"times and series must be numeric ({exc})") from None
+    if x.ndim == 1:
+        x = x[:, None]
+    if x.ndim != 2 or t.shape != (x.shape[0],):
+        raise DataError(
+            f"times {t.shape} and series {np.shape(series)} must have shapes (n,) and (n, D)"
+        )
+    if x.shape[0] == 0:
+        raise DataError("resample_stamped: the series has no samples")
+    for name, arr in (("times", t), ("series", x)):
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            i = int(np.argwhere(bad)[0][0])
+            raise DataError(f"{name}: non-finite value at sample {i}")
+    return t, x
+
+
+def _in_order(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sort by time (stably) and drop repeated times, warning once per sample."""
+    if (np.diff(t) < 0).any():
+        late = np.flatnonzero(t < np.maximum.accumulate(t))
+        for i in late:
+            warnings.warn(
+                f"sample {i}: time {float(t[i])!r} is before an earlier sample's (out of order): "
+                "sorted into place",
+                TimeStampWarning,
+                3,
+            )
+        order = np.argsort(t, kind="stable")
+        t, x = t[order], x[order]
+    dup = np.flatnonzero(np.diff(t) == 0) + 1
+    for i in dup:
+        warnings.warn(
+            f"time {float(t[i])!r} repeats the time of the sample before: sample dropped",
+            TimeStampWarning,
+            3,
+        )
+    if dup.size:
+        keep = np.ones(t.shape[0], dtype=bool)
+        keep[dup] = False
+        t, x = t[keep], x[keep]
+    return t, x
+
+
+def _grid_slots(t: np.ndarray, period: float) -> np.ndarray:
+    """Grid slot of every sample (increasing times), by :func:`grid_step`; at least 1 apart."""
+    slots = np.zeros(t.shape[0], dtype=np.int64)
+    phase, slot = float(t[0]), 0
+    for k, tk in enumerate(t[1:].tolist(), start=1):
+        steps, phase = grid_step(phase, tk, period)
+        if steps < 1:  # closer than half a period to the last grid sample: take the next
+            steps, phase = 1, phase + period
+        slot += steps
+        slots[k] = slot
+    return slots
+
+
+def _stamp_rate_in(t: np.ndarray) -> float:
+    """Nominal rate of stamps that may have lost samples: slots counted over the span."""
+    if t.shape[0] < 2:
+        raise DataError("one time stamp gives no rate: pass rate_in")
+    slots = _grid_slots(t, float(np.median(np.diff(t))))
+    rate = float(slots[-1]) / float(t[-1] - t[0])
+    # stamps in float seconds carry ~1e-7 s of rounding: 100 Hz reads 100.00000x
+    nearest = round(rate)
+    if nearest > 0 and abs(rate - nearest) <= 1e-5 * rate:
+        rate = float(nearest)
+    return rate
+
+
+def resample_stamped(
+    times: object,
+    series: object,
+    rate_out: float,
+    *,
+    rate_in: float | None = None,
+    max_gap: float = math.inf,
+) -> list[StampedSegment]:
+    """Resample a series that may have lost samples by its time stamps, not its sample count.
+
+    Each sample goes onto the input grid (rate ``rate_in``) by
+    :func:`mtshapelets._clock.grid_step`, so the jitter of single stamps moves nothing and a
+    clock that runs a little off is followed; slots left empty by lost samples are filled by
+    linear interpolation; the series is cut where two consecutive samples
+    lie more than ``max_gap`` seconds apart; and each stretch is brought to
+    ``rate_out`` with :func:`resample` (anti-aliased).  Samples out of order
+    are sorted into place and repeated times dropped, each with a
+    :class:`~mtshapelets.errors.TimeStampWarning`.
+
+    Parameters
+    ----------
+    times : array_like of shape (n,)
+        Time of each sample in seconds.
+    series : array_like of shape (n,) or (n, D)
+        The samples.
+    rate_out : float
+        Rate of the result in Hz.
+    rate_in : float, optional
+        Nominal rate of the samples in Hz.  Default: estimated as the grid
+        slots (lost samples included) over the time span, with the median
+        spacing as the slot width, and snapped to whole Hz within rounding
+        noise.
+    max_gap : float, default inf
+        Longest time in seconds between two consecutive samples that is
+        filled in.
+
+    Returns
+    -------
+    list of StampedSegment
+        The stretches in time order, each with its first grid index (at
+        ``rate_out``, from the first stamp), its times and values ``(m, D)``.
+
+    Raises
+    ------
+    DataError
+        On non-finite or mismatched input, a non-positive rate or
+        ``max_gap``, or a single sample without ``rate_in``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(400) / 100.0
+    >>> x = np.sin(2 * np.pi * 1.0 * t)
+    >>> keep = np.ones(400, dtype=bool)
+    >>> keep[[7, 50, 51, 130]] = False                 # lost messages
+    >>> keep[200:260] = False                          # a 0.6 s burst
+    >>> segs = resample_stamped(t[keep], x[keep], 25.0, max_gap=0.5)
+    >>> [(s.index, s.values.shape[0]) for s in segs]
+    [(0, 50), (65, 35)]
+    >>> y = np.concatenate([s.values[:, 0] for s in segs])
+    >>> ty = np.concatenate([s.times for s in segs])
+    >>> bool(np.abs(y - np.sin(2 * np.pi * ty)).max() < 0.02)
+    True
+    """
+    t, x = _stamped_input(times, series)
+    r_out = _check_rate(rate_out, "rate_out")
+    if not max_gap > 0:
+        raise DataError(f"max_gap must be a positive number of seconds, got {max_gap!r}")
+    t, x = _in_order(t, x)
+    r_in = _stamp_rate_in(t) if rate_in is None else _check_rate(rate_in, "rate_in")
+    slots = _grid_slots(t, 1.0 / r_in)
+    cuts = np.flatnonzero(np.diff(t) > max_gap) + 1
+    bounds = [0, *cuts.tolist(), t.shape[0]]
+    out: list[StampedSegment] = []
+    for a, b in itertools.pairwise(bounds):
+        s = slots[a:b] - slots[a]
+        full = np.arange(s[-1] + 1, dtype=np.float64)
+        values = np.empty((full.shape[0], x.shape[1]))
+        for c in range(x.shape[1]):
+            values[:, c] = np.interp(full, s, x[a:b, c])
+        tfull = np.interp(full, s, t[a:b])
+        if r_in != r_out:
+            values = resample(values, r_in, r_out)
+            pos = np.arange(values.shape[0]) * (r_in / r_out)
+            tfull = np.where(
+                pos <= full[-1], np.interp(pos, full, tfull), tfull[-1] + (pos - full[-1]) / r_in
+            )
+        index = round(float(t[a] - t[0]) * r_out)
+        out.append(StampedSegment(index, tfull, np.ascontiguousarray(values)))
+    return out

@@ -6,7 +6,7 @@ this package works without it.
 
 from __future__ import annotations
 
-from mtshapelets.io.bags import WrenchRecording, read_wrench_bag
+from mtshapelets.io.bags import WrenchRecording, read_wrench_bag, wrench_topic
 from mtshapelets.io.dbcsv import load_db_csv, save_db_csv
 
-__all__ = ["WrenchRecording", "load_db_csv", "read_wrench_bag", "save_db_csv"]
+__all__ = ["WrenchRecording", "load_db_csv", "read_wrench_bag", "save_db_csv", "wrench_topic"]

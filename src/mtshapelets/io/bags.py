@@ -17,7 +17,7 @@ import numpy as np
 
 from mtshapelets.errors import DataError, MtsError
 
-__all__ = ["MissingDependencyError", "WrenchRecording", "read_wrench_bag"]
+__all__ = ["MissingDependencyError", "WrenchRecording", "read_wrench_bag", "wrench_topic"]
 
 #: Message type names accepted (rosbags spells ROS 1 types the ROS 2 way).
 _WRENCH_TYPES = ("geometry_msgs/msg/WrenchStamped", "geometry_msgs/WrenchStamped")
@@ -118,7 +118,59 @@ def _describe_topics(topics: dict) -> str:
     )
 
 
-def read_wrench_bag(path: str | os.PathLike[str], topic: str) -> WrenchRecording:
+def _pick_topic(topics: dict, bag: Path) -> str:
+    """Return the one wrench topic (with messages) of the bag, else raise a clear error."""
+    wrench = sorted(n for n, i in topics.items() if i.msgtype in _WRENCH_TYPES and i.msgcount)
+    if len(wrench) == 1:
+        return wrench[0]
+    what = "no topic" if not wrench else f"{len(wrench)} topics"
+    raise DataError(
+        f"{bag}: {what} of {_WRENCH_TYPES[0]} messages, so none is chosen for you "
+        f"(name the topic); {_describe_topics(topics)}"
+    )
+
+
+def _open(path: str | os.PathLike[str], action):
+    """Open a bag with rosbags and run ``action(reader, bag)``; errors as one DataError."""
+    any_reader, stores, get_typestore = _import_rosbags()
+    bag = Path(path)
+    if not bag.exists():
+        raise DataError(f"{bag}: no such bag (file or directory)")
+    try:
+        # ROS 2 bags written without embedded message definitions need a
+        # type store; WrenchStamped is the same in every distribution.
+        reader = any_reader([bag], default_typestore=get_typestore(stores.LATEST))
+        with reader:
+            return action(reader, bag)
+    except (DataError, MissingDependencyError):
+        raise
+    except Exception as exc:  # rosbags, sqlite3, mcap and struct errors alike
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        raise DataError(
+            f"{bag}: not a readable ROS bag ({type(exc).__name__}{': ' + detail if detail else ''})"
+        ) from exc
+
+
+def wrench_topic(path: str | os.PathLike[str]) -> str:
+    """Return the bag's only topic of ``WrenchStamped`` messages.
+
+    Topics of that type without messages do not count.
+
+    Raises
+    ------
+    DataError
+        If the bag cannot be read, or holds no such topic or several (the
+        message lists every topic with its type and message count).
+
+    Examples
+    --------
+    >>> wrench_topic("recording.mcap")  # doctest: +SKIP
+    '/ft_sensor/wrench'
+    """
+    return _open(path, lambda reader, bag: _pick_topic(reader.topics, bag))
+
+
+def read_wrench_bag(path: str | os.PathLike[str], topic: str | None = None) -> WrenchRecording:
     """Read the ``WrenchStamped`` messages of one topic from a ROS 1 or ROS 2 bag.
 
     Parameters
@@ -126,9 +178,10 @@ def read_wrench_bag(path: str | os.PathLike[str], topic: str) -> WrenchRecording
     path : str or path-like
         A ROS 2 bag directory (``metadata.yaml`` plus sqlite3 or MCAP
         storage), a single ``.db3`` or ``.mcap`` file, or a ROS 1 ``.bag``.
-    topic : str
+    topic : str, optional
         The topic, e.g. ``"/ft_sensor/wrench"``; its messages must be
-        ``geometry_msgs/msg/WrenchStamped``.
+        ``geometry_msgs/msg/WrenchStamped``.  Default: the bag's only topic
+        of such messages (:func:`wrench_topic`).
 
     Returns
     -------
@@ -142,7 +195,8 @@ def read_wrench_bag(path: str | os.PathLike[str], topic: str) -> WrenchRecording
         If ``rosbags`` is not installed (an :class:`ImportError`).
     DataError
         If the path does not exist or is not a readable bag, the topic is
-        not in the bag (the message lists the topics that are), carries
+        not in the bag (the message lists the topics that are), is not
+        given and the bag has no wrench topic or several, carries
         another message type, has no messages, or its messages disagree on
         ``frame_id``.
 
@@ -152,27 +206,13 @@ def read_wrench_bag(path: str | os.PathLike[str], topic: str) -> WrenchRecording
     >>> rec.forces.shape  # doctest: +SKIP
     (12000, 3)
     """
-    any_reader, stores, get_typestore = _import_rosbags()
-    bag = Path(path)
-    if not bag.exists():
-        raise DataError(f"{bag}: no such bag (file or directory)")
-    try:
-        # ROS 2 bags written without embedded message definitions need a
-        # type store; WrenchStamped is the same in every distribution.
-        reader = any_reader([bag], default_typestore=get_typestore(stores.LATEST))
-        with reader:
-            return _read_topic(reader, bag, topic)
-    except (DataError, MissingDependencyError):
-        raise
-    except Exception as exc:  # rosbags, sqlite3, mcap and struct errors alike
-        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-        raise DataError(
-            f"{bag}: not a readable ROS bag ({type(exc).__name__}{': ' + detail if detail else ''})"
-        ) from exc
+    return _open(path, lambda reader, bag: _read_topic(reader, bag, topic))
 
 
-def _read_topic(reader, bag: Path, topic: str) -> WrenchRecording:
+def _read_topic(reader, bag: Path, topic: str | None) -> WrenchRecording:
     topics = reader.topics
+    if topic is None:
+        topic = _pick_topic(topics, bag)
     if topic not in topics:
         raise DataError(f"{bag}: no topic {topic!r}; {_describe_topics(topics)}")
     info = topics[topic]
