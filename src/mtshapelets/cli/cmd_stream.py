@@ -6,23 +6,47 @@ printed as one JSON line the moment it is confirmed::
     {"label": "wipe_start", "index": 812, "time_s": 32.48, "distance": 0.21,
      "latency_s": 1.28}
 
-``index`` counts samples at the model's rate since the stream began,
-``time_s = index / rate`` and ``latency_s`` is the confirmation latency in
-seconds.  At the end of the input the events among the last samples are
+``index`` counts samples on the model's grid (rate ``--rate``, default the
+model's) since the stream's first sample, ``time_s`` is the event's time in
+seconds after that first sample and ``latency_s`` the confirmation latency
+in seconds.  At the end of the input the events among the last samples are
 printed too (the offline rule can decide them only then).
+
+Clock (``--clock``):
+
+* ``sensor``: samples are placed by their times (the CSV ``t`` column; in a
+  bag the header stamps, else the receive times), so ``index`` and
+  ``time_s`` are on the sensor clock.  Lost samples are filled in (linear
+  interpolation onto the grid); two consecutive samples more than
+  ``--max-gap`` seconds apart (default: twice the longest shapelet) reset the
+  detector, which is reported on stdout as
+  ``{"gap": true, "start_s": .., "end_s": .., "duration_s": .., "index": ..,
+  "missing": ..}`` (times after the first sample, ``index`` of the first
+  sample after the gap, ``missing`` grid samples in it) and on stderr.  A
+  time that repeats or goes back is reported on stderr (``line N: ...``)
+  and its sample skipped.
+* ``samples``: every sample (every message) is the next grid sample and the
+  ``t`` column is only checked to be a number (the behaviour before sample
+  times were used).
+* ``auto`` (default): ``sensor`` for a bag and for a model that stores its
+  sampling rate (every model fitted from a ``db.csv`` or a data set with a
+  rate); ``samples`` for a model fitted without a rate, which has no grid
+  to place times on.
 
 Input, one of:
 
-* ``--bag FILE --topic T``: the ``WrenchStamped`` messages of a ROS bag;
-  their rate (``--bag-rate``, default: the mean rate of the stamps, snapped
-  to whole Hz when within rounding noise) is brought to the model's with
-  :func:`mtshapelets.resample`.
-* ``-`` (default) or a CSV file: lines ``t,fx,fy,fz[,tx,ty,tz]``, already at
-  the model's rate (``t`` is checked to be a number and otherwise unused).
-  A model of 3 dimensions uses the forces (torques, if present, are
-  ignored); a model of 6 needs all seven fields.  Blank lines, ``#``
-  comments and a header on line 1 are skipped; any other line that cannot
-  be used is reported on stderr as ``line N: <problem>`` and skipped.
+* ``--bag FILE [--topic T]``: the ``WrenchStamped`` messages of a ROS bag
+  (``--topic`` may be left out when the bag has exactly one such topic).
+  By the clock ``sensor`` they are resampled by message time: placed on the
+  grid of their nominal rate (``--bag-rate``, default: estimated from the
+  stamps, lost messages counted), gaps filled or cut as above, each stretch
+  brought to the model's rate with :func:`mtshapelets.resample`.  By
+  ``samples``, by message count at the mean rate of the stamps.
+* ``-`` (default) or a CSV file: lines ``t,fx,fy,fz[,tx,ty,tz]`` at the
+  model's rate.  A model of 3 dimensions uses the forces (torques, if
+  present, are ignored); a model of 6 needs all seven fields.  Blank lines,
+  ``#`` comments and a header on line 1 are skipped; any other line that
+  cannot be used is reported on stderr as ``line N: <problem>`` and skipped.
 """
 
 from __future__ import annotations
@@ -32,6 +56,7 @@ import json
 import math
 import os
 import sys
+import warnings
 from collections.abc import Iterable, Iterator
 from typing import IO, Any
 
@@ -53,6 +78,16 @@ def _rate(text: str) -> float:
     return value
 
 
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value > 0:  # inf allowed: fill every gap
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the arguments of ``stream``."""
     parser.add_argument("model", metavar="MODEL.json", help="fitted model (mtshapelets fit)")
@@ -64,7 +99,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="CSV lines t,fx,fy,fz[,tx,ty,tz] at the model's rate; '-' (default) reads stdin",
     )
     parser.add_argument("--bag", metavar="FILE", help="read WrenchStamped messages from a ROS bag")
-    parser.add_argument("--topic", metavar="T", help="topic of the wrench messages in --bag")
+    parser.add_argument(
+        "--topic",
+        metavar="T",
+        help="topic of the wrench messages in --bag (default: the bag's only wrench topic)",
+    )
     parser.add_argument(
         "--bag-rate",
         type=_rate,
@@ -76,6 +115,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=_rate,
         metavar="HZ",
         help="sampling rate of the model in Hz (default: the model's, else 25)",
+    )
+    parser.add_argument(
+        "--clock",
+        choices=("auto", "sensor", "samples"),
+        default="auto",
+        help="place samples by their times (sensor) or count them (samples); auto: sensor "
+        "for a bag or a model that stores its rate",
+    )
+    parser.add_argument(
+        "--max-gap",
+        type=_seconds,
+        metavar="S",
+        help="longest gap between two samples that is filled in; a longer one resets the "
+        "detector (default: twice the longest shapelet, in seconds)",
     )
 
 
@@ -91,30 +144,69 @@ def _model_rate(det: Any, override: float | None) -> float:
     return DEFAULT_RATE_HZ
 
 
+def _clock(args: argparse.Namespace, det: Any) -> str:
+    """``"sensor"`` or ``"samples"`` (see the module docs)."""
+    if args.clock != "auto":
+        return args.clock
+    if args.bag is not None:
+        return "sensor"
+    rate = getattr(det, "rate_", None)
+    known = isinstance(rate, int | float) and math.isfinite(rate) and rate > 0
+    return "sensor" if known else "samples"
+
+
 class _Printer:
-    """Write events as JSON lines, flushing each so a pipe sees it at once."""
+    """Write events (and gaps) as JSON lines, flushing each so a pipe sees it at once."""
 
     def __init__(self, out: IO[str], rate: float) -> None:
         self.out = out
         self.rate = rate
         self.count = 0
 
-    def __call__(self, events: Iterable[Any]) -> None:
+    def _write(self, rec: dict[str, Any]) -> None:
+        self.out.write(json.dumps(rec) + "\n")
+        self.out.flush()
+
+    def __call__(self, events: Iterable[Any], index0: int = 0, times: Any = None) -> None:
+        """Print events; ``times`` maps an event to its time in seconds (default index/rate)."""
         for e in events:
-            rec = {
-                "label": e.label,
-                "index": int(e.index),
-                "time_s": e.index / self.rate,
-                "distance": float(e.distance),
-                "latency_s": e.latency / self.rate,
-            }
-            self.out.write(json.dumps(rec) + "\n")
-            self.out.flush()
+            time_s = e.index / self.rate if times is None else times(e)
+            self._write(
+                {
+                    "label": e.label,
+                    "index": index0 + int(e.index),
+                    "time_s": time_s,
+                    "distance": float(e.distance),
+                    "latency_s": e.latency / self.rate,
+                }
+            )
             self.count += 1
 
+    def gap(self, start_s: float, end_s: float, index: int, missing: int) -> None:
+        """Print a gap that reset the detector."""
+        self._write(
+            {
+                "gap": True,
+                "start_s": start_s,
+                "end_s": end_s,
+                "duration_s": end_s - start_s,
+                "index": int(index),
+                "missing": int(missing),
+            }
+        )
 
-def _csv_rows(lines: Iterable[str], n_dims: int, err: IO[str]) -> Iterator[np.ndarray]:
-    """Parse ``t,v1..vD[,...]`` lines; report and skip the ones that cannot be used."""
+
+def _gap_note(start_s: float, end_s: float, max_gap: float) -> str:
+    return (
+        f"gap of {end_s - start_s:.3f} s after {start_s:.3f} s is longer than the max gap "
+        f"{max_gap:.3g} s: detector reset\n"
+    )
+
+
+def _csv_rows(
+    lines: Iterable[str], n_dims: int, err: IO[str]
+) -> Iterator[tuple[int, float, np.ndarray]]:
+    """Parse ``t,v1..vD[,...]`` lines into (line number, t, values); report and skip bad ones."""
     allowed = {n_dims + 1}
     if n_dims == 3:
         allowed.add(7)  # a full wrench: use the forces
@@ -139,7 +231,7 @@ def _csv_rows(lines: Iterable[str], n_dims: int, err: IO[str]) -> Iterator[np.nd
             col = next(i for i, v in enumerate(values) if not math.isfinite(v))
             err.write(f"line {no}: field {col + 1} is {fields[col]!r}, not a finite number\n")
             continue
-        yield np.array(values[1 : n_dims + 1])
+        yield no, values[0], np.array(values[1 : n_dims + 1])
 
 
 def _is_number(text: str) -> bool:
@@ -165,12 +257,18 @@ def _stamp_rate(times: np.ndarray, where: str) -> float:
     return rate
 
 
-def _bag_series(
-    path: str, topic: str, n_dims: int, rate: float, bag_rate: float | None
-) -> np.ndarray:
+def _read_bag(path: str, topic: str | None, n_dims: int) -> tuple[Any, np.ndarray]:
+    """Read the recording and its values for a model of ``n_dims`` (forces or wrench)."""
     from mtshapelets.errors import DataError
-    from mtshapelets.io import read_wrench_bag
+    from mtshapelets.io import read_wrench_bag, wrench_topic
 
+    if topic is None:
+        try:
+            topic = wrench_topic(path)
+        except DataError as exc:
+            raise DataError(
+                f"--bag needs --topic T unless the bag has one wrench topic: {exc}"
+            ) from None
     rec = read_wrench_bag(path, topic)
     if n_dims == 3:
         series = np.asarray(rec.forces, dtype=np.float64)
@@ -180,13 +278,96 @@ def _bag_series(
         raise DataError(
             f"the model has {n_dims} dimensions; a wrench bag gives 3 (forces) or 6 (wrench)"
         )
+    return rec, series
+
+
+def _bag_by_count(rec: Any, series: np.ndarray, rate: float, bag_rate: float | None) -> np.ndarray:
+    """``--clock samples``: messages taken as uniform at their mean rate."""
     if bag_rate is None and series.shape[0] < 2:
         return series
     times = np.asarray(rec.times, dtype=np.float64)
-    rate_in = bag_rate if bag_rate is not None else _stamp_rate(times, f"{path} {topic}")
+    rate_in = bag_rate if bag_rate is not None else _stamp_rate(times, f"{rec.topic}")
     from mtshapelets import resample
 
     return np.ascontiguousarray(resample(series, rate_in, rate), dtype=np.float64)
+
+
+def _stream_bag(args: argparse.Namespace, det: Any, rate: float, printer: _Printer) -> None:
+    rec, series = _read_bag(args.bag, args.topic, det.n_dims_)
+    stream = det.stream()
+    if _clock(args, det) == "samples":
+        values = _bag_by_count(rec, series, rate, args.bag_rate)
+        for start in range(0, values.shape[0], BAG_BLOCK):
+            printer(stream.update(values[start : start + BAG_BLOCK]))
+        printer(stream.finish())
+        return
+    from mtshapelets.errors import TimeStampWarning
+    from mtshapelets.preprocessing import resample_stamped
+    from mtshapelets.streaming import StreamingDetector
+
+    max_gap = StreamingDetector.from_model(det, rate=rate, max_gap=args.max_gap).max_gap
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TimeStampWarning)
+        segments = resample_stamped(rec.times, series, rate, rate_in=args.bag_rate, max_gap=max_gap)
+    for w in caught:
+        sys.stderr.write(f"{args.bag} {rec.topic}: {w.message}\n")
+    times = rec.times
+    t0 = float(times[0])
+    cuts = np.flatnonzero(np.diff(times) > max_gap)
+    for k, seg in enumerate(segments):
+        if k:
+            start, end = float(times[cuts[k - 1]]) - t0, float(times[cuts[k - 1] + 1]) - t0
+            missing = seg.index - segments[k - 1].index - segments[k - 1].values.shape[0]
+            printer.gap(start, end, seg.index, max(0, missing))
+            sys.stderr.write(f"{args.bag} {rec.topic}: " + _gap_note(start, end, max_gap))
+
+        def when(e: Any, seg: Any = seg) -> float:
+            return float(seg.times[e.index]) - t0
+
+        for a in range(0, seg.values.shape[0], BAG_BLOCK):
+            printer(stream.update(seg.values[a : a + BAG_BLOCK]), seg.index, when)
+        printer(stream.finish(), seg.index, when)
+
+
+def _stream_csv(args: argparse.Namespace, det: Any, rate: float, printer: _Printer) -> None:
+    from mtshapelets.errors import TimeStampWarning
+    from mtshapelets.streaming import StreamingDetector
+
+    sensor = _clock(args, det) == "sensor"
+    stream = StreamingDetector.from_model(det, rate=rate, max_gap=args.max_gap)
+    src = _open_input(args.input)
+    t0: float | None = None
+    n_gaps = 0
+
+    def when(e: Any) -> float:
+        return e.time - t0
+
+    try:
+        for no, t, row in _csv_rows(iter(src.readline, ""), stream.n_dims, sys.stderr):
+            if not sensor:
+                printer(stream.update(row))
+                continue
+            if t0 is None:
+                t0 = t
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", TimeStampWarning)
+                events = stream.update(row, t)
+            for w in caught:
+                sys.stderr.write(f"line {no}: {w.message}\n")
+            gaps = stream.gaps
+            for g in gaps[n_gaps:]:
+                printer([e for e in events if e.index < g.index], 0, when)
+                events = [e for e in events if e.index >= g.index]
+                printer.gap(g.start - t0, g.end - t0, g.index, g.missing)
+                sys.stderr.write(
+                    f"line {no}: " + _gap_note(g.start - t0, g.end - t0, stream.max_gap)
+                )
+            n_gaps = len(gaps)
+            printer(events, 0, when)
+    finally:
+        if src is not sys.stdin:
+            src.close()
+    printer(stream.finish(), 0, when if sensor else None)
 
 
 def _open_input(name: str) -> IO[str]:
@@ -205,27 +386,15 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--topic needs --bag FILE")
     if args.bag is None and args.bag_rate is not None:
         raise ValueError("--bag-rate needs --bag FILE")
-    if args.bag is not None and args.topic is None:
-        raise ValueError("--bag needs --topic T (the topic of the WrenchStamped messages)")
 
     det = ShapeletEventDetector.load(args.model)
     rate = _model_rate(det, args.rate)
-    stream = det.stream()
     printer = _Printer(sys.stdout, rate)
     try:
         if args.bag is not None:
-            series = _bag_series(args.bag, args.topic, stream.n_dims, rate, args.bag_rate)
-            for start in range(0, series.shape[0], BAG_BLOCK):
-                printer(stream.update(series[start : start + BAG_BLOCK]))
+            _stream_bag(args, det, rate, printer)
         else:
-            src = _open_input(args.input)
-            try:
-                for row in _csv_rows(iter(src.readline, ""), stream.n_dims, sys.stderr):
-                    printer(stream.update(row))
-            finally:
-                if src is not sys.stdin:
-                    src.close()
-        printer(stream.finish())
+            _stream_csv(args, det, rate, printer)
     except BrokenPipeError:
         # the reader went away (e.g. `| head`): stop quietly
         try:
