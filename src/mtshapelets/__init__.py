@@ -38,6 +38,9 @@ _LAZY: dict[str, str] = {
     "Event": "mtshapelets.shapelet",
     "ShapeletEventDetector": "mtshapelets.detector",
     "StreamingDetector": "mtshapelets.streaming",
+    "TimedEvent": "mtshapelets.streaming",
+    "Gap": "mtshapelets.streaming",
+    "TimeStampWarning": "mtshapelets.errors",
     "load_db_csv": "mtshapelets.io.dbcsv",
     "save_db_csv": "mtshapelets.io.dbcsv",
     "read_wrench_bag": "mtshapelets.io.bags",
@@ -47,6 +50,7 @@ _LAZY: dict[str, str] = {
     "simulate_wiping": "mtshapelets.simulation",
     "to_motion_frame": "mtshapelets.preprocessing",
     "resample": "mtshapelets.preprocessing",
+    "resample_stamped": "mtshapelets.preprocessing",
 }
 
 __all__ = sorted([*_LAZY, "__version__"])

@@ -666,6 +666,25 @@ class StreamingDetector:
 
     def _update_timed(self, x: object, t: object) -> list[Event]:
         clock = self._start_clock(t)
+        if (
+            clock.t_last is not None
+            and type(x) is np.ndarray
+            and x.dtype is _F64
+            and x.shape == (self._n_dims,)
+            and isinstance(t, float)
+            and 0.0 < t - clock.t_last <= self._max_gap  # type: ignore[operator]
+        ):
+            # the common case, one sample one grid step on: no block to build
+            t = float(t)
+            steps, phase = grid_step(clock.phase, t, 1.0 / self._rate)  # type: ignore[operator]
+            if steps == 1:
+                n = self._one(x, self._F, self._I)
+                if n < 0:
+                    self._raise_nonfinite(x[None], -1 - n)
+                clock.g_last += 1
+                clock.tau[clock.g_last % clock.ring] = phase
+                clock.t_last, clock.x_last, clock.phase = t, x.copy(), phase
+                return self._timed(self._events(self._out_i, self._out_d, n)) if n else []
         block, times = self._as_timed_block(x, t)
         period = 1.0 / float(self._rate)  # type: ignore[arg-type]
         max_gap = float(self._max_gap)  # type: ignore[arg-type]
