@@ -3,6 +3,13 @@
 Private helpers of :class:`~mtshapelets.ShapeletEventDetector`; every
 failure is one :class:`~mtshapelets.DataError` (or ``ValueError`` for a bad
 argument) that names the episode and the problem.
+
+A 3-D array is never a list of episodes: it is almost always an aeon/sktime
+collection ``(n_cases, n_channels, n_timepoints)``, which iterating would
+silently read as episodes of shape ``(n_channels, n_timepoints)``, with the
+time axis taken as dimensions (``2 ** n_timepoints`` dimension subsets).
+:func:`refuse_ndarray_3d` stops that at once and points to
+:func:`mtshapelets.from_aeon`.
 """
 
 from __future__ import annotations
@@ -13,9 +20,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from mtshapelets.dataset import Dataset
-from mtshapelets.errors import DataError
+from mtshapelets.errors import DataError, LayoutError
 
-__all__ = ["TrainingData", "as_series_list", "check_int", "check_labels", "check_series"]
+__all__ = [
+    "TrainingData",
+    "as_series_list",
+    "check_int",
+    "check_labels",
+    "check_series",
+    "refuse_ndarray_3d",
+]
 
 
 def check_int(name: str, value: object, minimum: int) -> int:
@@ -168,3 +182,42 @@ class TrainingData:
             None if rate is None else float(rate),
             None if dim_names is None else tuple(str(d) for d in dim_names),
         )
+
+
+def refuse_ndarray_3d(X: object, where: str) -> None:
+    """Raise :class:`~mtshapelets.errors.LayoutError` if ``X`` is a 3-D array.
+
+    Costs one attribute look-up: nothing is converted or copied, so a huge
+    array is refused as fast as a small one.  Anything with ``ndim == 3``
+    counts (numpy arrays and array-likes such as tensors or xarray objects);
+    lists pass through untouched.
+
+    Parameters
+    ----------
+    X : object
+        What the caller was given as its collection of episodes.
+    where : str
+        The name of the calling method, for the message (e.g. ``"fit"``).
+
+    Raises
+    ------
+    ~mtshapelets.errors.LayoutError
+        If ``X`` has three dimensions.  The message names ``mts.from_aeon``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> refuse_ndarray_3d([np.zeros((10, 3))], "fit")  # a list of episodes: fine
+    >>> refuse_ndarray_3d(np.zeros((4, 3, 10)), "fit")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    mtshapelets.errors.LayoutError: fit: got one 3-D array of shape (4, 3, 10); ...
+    """
+    if getattr(X, "ndim", None) != 3:
+        return
+    shape = tuple(int(v) for v in getattr(X, "shape", ()))
+    raise LayoutError(
+        f"{where}: got one 3-D array of shape {shape}; episodes must be a list of "
+        "(n_timepoints, n_channels) arrays. For an aeon/sktime collection "
+        "(n_cases, n_channels, n_timepoints) use mts.from_aeon(X, y)"
+    )

@@ -7,7 +7,14 @@ where the problem is a bad value, so generic handlers keep working.
 
 from __future__ import annotations
 
-__all__ = ["DataError", "ModelError", "MtsError", "NotFittedError", "TimeStampWarning"]
+__all__ = [
+    "DataError",
+    "LayoutError",
+    "ModelError",
+    "MtsError",
+    "NotFittedError",
+    "TimeStampWarning",
+]
 
 
 class MtsError(Exception):
@@ -16,6 +23,14 @@ class MtsError(Exception):
 
 class DataError(MtsError, ValueError):
     """A data set, a file or an array is malformed; the message says where."""
+
+
+class LayoutError(DataError, TypeError):
+    """Episodes came in a layout the estimator does not read directly (a 3-D array).
+
+    Both a :class:`DataError` (so a ``ValueError``) and a ``TypeError``;
+    the message names the conversion to use (``mts.from_aeon``).
+    """
 
 
 class ModelError(MtsError, ValueError):

@@ -1,12 +1,27 @@
-"""Reading and writing data: ``db.csv`` files and ROS bags of wrench messages.
+"""Reading and writing data: db.csv, ROS bags and the layouts users bring.
 
-``rosbags`` (the ``bags`` extra) is imported only when a bag is read, so
-this package works without it.
+The layouts are aeon collections, pandas long frames and CSV folders
+(:mod:`mtshapelets.io.layouts`).
+
+``rosbags`` (the ``bags`` extra) is imported only when a bag is read and
+pandas (the ``pandas`` extra) only by :func:`from_dataframe`, so this
+package works without them.
 """
 
 from __future__ import annotations
 
 from mtshapelets.io.bags import WrenchRecording, read_wrench_bag, wrench_topic
 from mtshapelets.io.dbcsv import load_db_csv, save_db_csv
+from mtshapelets.io.layouts import from_aeon, from_dataframe, load_csv_dir, to_aeon
 
-__all__ = ["WrenchRecording", "load_db_csv", "read_wrench_bag", "save_db_csv", "wrench_topic"]
+__all__ = [
+    "WrenchRecording",
+    "from_aeon",
+    "from_dataframe",
+    "load_csv_dir",
+    "load_db_csv",
+    "read_wrench_bag",
+    "save_db_csv",
+    "to_aeon",
+    "wrench_topic",
+]
