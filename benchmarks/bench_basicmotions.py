@@ -52,12 +52,15 @@ TARGET_FIT_S = 5.0
 #: BasicMotions: 100 samples over 10 s.
 RATE_HZ = 10.0
 
-#: Parameters of the measured row (see docs/decisions/data-layouts.md).
+#: Parameters of the measured row (docs/decisions/data-layouts.md): the
+#: paper's but d_max 1.0 (the paper's 0.5 gives the same accuracy with 30x the
+#: candidates) and sigma_min 1.0 (below every channel's overall std, 1.8 to
+#: 7.1; 0.05 to 1.0 all reach the accuracy).
 DEFAULT_PARAMS: dict[str, Any] = {
-    "sigma_min": 0.1,
+    "sigma_min": 1.0,
     "sl_max": 50,
     "n_lengths": 3,
-    "d_max": 0.5,
+    "d_max": 1.0,
     "w_ext": 25,
 }
 

@@ -399,3 +399,45 @@ def test_load_csv_dir_not_a_folder(tmp_path):
     _write_dir(tmp_path)
     with pytest.raises(DataError, match=r"no column 'fy' \(channels\)"):
         mts.load_csv_dir(tmp_path, channels=["fy"])
+
+
+# ------------------------------------------------- BasicMotions benchmark rule
+def _bench():
+    import sys
+    from pathlib import Path
+
+    root = str(Path(__file__).resolve().parent.parent)
+    if root not in sys.path:  # `benchmarks` is a top-level package of the repo
+        sys.path.insert(0, root)
+    from benchmarks import bench_basicmotions
+
+    return bench_basicmotions
+
+
+def test_basicmotions_rule_one_class_per_case(rng):
+    # aeon-style single-label data: every case has one class, a bump in its channel
+    X = rng.normal(0, 0.05, size=(18, 3, 60))
+    y = np.array(["a", "b", "c"] * 6)
+    for i, c in enumerate(y):
+        X[i, "abc".index(c), 20:32] += np.hanning(12) * 4
+    ds = mts.from_aeon(X, y)
+    det = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5, sigma_min=0.1).fit(ds)
+    bench = _bench()
+    single = bench.predict_single(det, ds)
+    assert single == list(y)
+    for s, p in zip(single, det.predict(ds), strict=True):
+        if len(p) == 1:  # the rule is predict's answer wherever that is one class
+            assert {s} == p
+    res = bench.score(det, ds)
+    assert res["accuracy"] == 1.0
+    with pytest.raises(ValueError, match="has 0 labels"):
+        bench.score(det, mts.from_aeon(X))
+
+
+def test_basicmotions_skips_without_aeon(capsys):
+    import importlib.util
+
+    if importlib.util.find_spec("aeon") is not None:
+        pytest.skip("aeon is installed: the benchmark would run, not skip")
+    assert _bench().main([]) == 0
+    assert "skipped: aeon is not installed (pip install aeon)" in capsys.readouterr().out

@@ -46,7 +46,7 @@ from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.errors import DataError
 from mtshapelets.io.dbcsv import _infer_rate
 
-__all__ = ["from_aeon", "from_dataframe", "load_csv_dir", "to_aeon"]
+__all__ = ["from_aeon", "from_dataframe", "label_set", "load_csv_dir", "to_aeon"]
 
 #: Python and numpy types read as a collection of several labels.
 _LABEL_COLLECTIONS = (set, frozenset, list, tuple, np.ndarray)
@@ -412,15 +412,33 @@ def _pick_channels(pd: Any, df: Any, channels: object, used: list[object]) -> li
 
 
 def _column_labels(
-    col: Any, codes: np.ndarray, n: int, name: object
+    pd: Any, col: Any, codes: np.ndarray, n: int, name: object, marks: bool = False
 ) -> tuple[list[set[str]], list[list[tuple[int, str]]]]:
-    """Per episode: the union of a column's labels, and (row, label) of each row that has one."""
+    """Per episode: the union of a column's labels (and, with ``marks``, each labelled row).
+
+    Each distinct value is coerced once, so a label repeated on every row of
+    a long frame costs one :func:`label_set` call, not one per row.
+    """
+    try:
+        vcodes, uniq = pd.factorize(col)  # missing values get code -1
+        uniq = list(uniq)
+    except TypeError:  # unhashable cells (lists): every row on its own
+        vcodes, uniq = np.arange(len(col)), list(col.to_numpy(dtype=object))
+    uniq_sets = []
+    for j, value in enumerate(uniq):
+        try:
+            uniq_sets.append(label_set(value))
+        except DataError:
+            row = col.index[int(np.argmax(vcodes == j))]
+            label_set(value, f"from_dataframe: column {name!r}, row {row!r}")  # raises
     sets: list[set[str]] = [set() for _ in range(n)]
     rows: list[list[tuple[int, str]]] = [[] for _ in range(n)]
-    for pos, (code, value) in enumerate(zip(codes, col.to_numpy(dtype=object), strict=True)):
-        labs = label_set(value, f"from_dataframe: column {name!r}, row {col.index[pos]!r}")
-        sets[code] |= labs
-        rows[code].extend((pos, lab) for lab in labs)
+    hit = np.flatnonzero(vcodes >= 0)
+    hit = hit[np.array([bool(uniq_sets[v]) for v in vcodes[hit]], dtype=bool)]
+    for pair in np.unique(codes[hit].astype(np.int64) * len(uniq) + vcodes[hit]):
+        sets[int(pair // len(uniq))] |= uniq_sets[int(pair % len(uniq))]
+    for pos in hit if marks else ():
+        rows[codes[pos]].extend((int(pos), lab) for lab in uniq_sets[vcodes[pos]])
     return sets, rows
 
 
@@ -567,12 +585,12 @@ def from_dataframe(
         raise DataError(f"from_dataframe: channel columns are not numeric ({exc})") from None
     sets: list[set[str]] = [set() for _ in range(n)]
     if label_col is not None:
-        sets, _ = _column_labels(df[label_col], codes, n, label_col)
+        sets, _ = _column_labels(pd, df[label_col], codes, n, label_col)
     elif labels is not None:
-        sets = [set(s) for s in _mapping_labels(labels, list(uniques))]
+        sets = [set(s) for s in _mapping_labels(labels, uniques.tolist())]
     marks: list[list[tuple[int, str]]] = [[] for _ in range(n)]
     if events is not None:
-        _, marks = _column_labels(df[events], codes, n, events)
+        _, marks = _column_labels(pd, df[events], codes, n, events, marks=True)
     episodes = _split_episodes(values, t, codes, [str(u) for u in uniques], sets, marks)
     if rate is None:
         rate = DEFAULT_RATE_HZ if t is None else _infer_rate([e.times for e in episodes])  # type: ignore[misc]
@@ -590,6 +608,7 @@ def _split_episodes(
     """Cut the frame's rows into episodes (sorted by time where there is one)."""
     rows_of = np.argsort(codes, kind="stable")
     ends = np.cumsum(np.bincount(codes, minlength=len(names)))
+    sample = np.empty(codes.shape[0], dtype=np.int64)  # row -> index in its episode
     episodes = []
     for k, name in enumerate(names):
         rows = rows_of[(ends[k - 1] if k else 0) : ends[k]]
@@ -597,10 +616,10 @@ def _split_episodes(
         if t is not None:
             rows = rows[_time_order(t[rows], f"from_dataframe: episode {name!r}")]
             times = t[rows]
-        sample = {int(r): i for i, r in enumerate(rows)}
+        sample[rows] = np.arange(rows.shape[0])
         ev: dict[str, list[int]] = {}
         for pos, lab in marks[k]:
-            ev.setdefault(lab, []).append(sample[pos])
+            ev.setdefault(lab, []).append(int(sample[pos]))
         ev = {lab: sorted(idx) for lab, idx in ev.items()}
         episodes.append(Episode(values[rows], labels=sets[k], events=ev, times=times, name=name))
     return episodes
