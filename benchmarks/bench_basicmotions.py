@@ -170,7 +170,10 @@ def _report(res: dict[str, Any]) -> None:
     )
     for c, (dims, length) in res["shapelets"].items():
         print(f"basicmotions:   {c}: dims {dims}, length {length}")
-    print(f"basicmotions: load average {load[0]:.1f} {load[1]:.1f} {load[2]:.1f}")
+    print(
+        f"basicmotions: load average {load[0]:.1f} {load[1]:.1f} {load[2]:.1f}, "
+        f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY', '(unset)')}"
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
