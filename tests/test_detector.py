@@ -389,3 +389,22 @@ def test_bank_subset_shares_statistics(rng):
         np.testing.assert_array_equal(sub.bmd(q, dims, True), direct.bmd(q, dims, True))
     one = sub.subset(np.array([2]))  # a view of a view: series 6, the owner's statistics
     assert len(one) == 1 and one.stats(5) is bank.stats(5)
+
+
+def test_a_3d_array_is_refused_at_once_naming_from_aeon(fitted):
+    import time
+
+    from mtshapelets.errors import LayoutError
+
+    det = fitted
+    big = np.zeros((200, 6, 5000))  # aeon's numpy3D: (cases, channels, timepoints)
+    for call in (
+        lambda: mts.ShapeletEventDetector().fit(big, [{"a"}] * 200),
+        lambda: det.detect(big),
+        lambda: det.predict(big),
+        lambda: det.transform(big),
+    ):
+        t0 = time.perf_counter()
+        with pytest.raises(LayoutError, match="from_aeon"):
+            call()
+        assert time.perf_counter() - t0 < 1.0

@@ -156,6 +156,7 @@ class TrainingData:
             labels = ds.labels if labels is None else labels
             rate = ds.rate if rate is None else rate
             dim_names = ds.dim_names if dim_names is None else dim_names
+        refuse_ndarray_3d(series_list, "fit")
         if labels is None:
             raise DataError("fit needs labels: one set of class names per episode")
         series = as_series_list(series_list)

@@ -25,7 +25,7 @@ from mtshapelets._search import (
     resolve_sigma_min,
     search,
 )
-from mtshapelets._validation import TrainingData, check_int, check_series
+from mtshapelets._validation import TrainingData, check_int, check_series, refuse_ndarray_3d
 from mtshapelets.candidates import PRUNING
 from mtshapelets.dataset import Dataset
 from mtshapelets.detection import detect_shapelet, minima_order
@@ -271,6 +271,7 @@ class ShapeletEventDetector(ParamsMixin):
         list of Event
         """
         self._check_fitted()
+        refuse_ndarray_3d(series, "detect")
         t = self._check_input(series)
         events: list[Event] = []
         for c in self.classes_:
@@ -291,6 +292,7 @@ class ShapeletEventDetector(ParamsMixin):
         self._check_fitted()
         if isinstance(series_list, Dataset):
             series_list = series_list.series
+        refuse_ndarray_3d(series_list, "transform")
         series = [self._check_input(s, f"series {i}") for i, s in enumerate(series_list)]
         out = np.empty((len(series), len(self.classes_)))
         if not series:
@@ -306,6 +308,7 @@ class ShapeletEventDetector(ParamsMixin):
 
     def predict(self, series_list: Sequence[np.ndarray]) -> list[frozenset[str]]:
         """Label set of each series: the classes whose BMD is below their ``delta``."""
+        refuse_ndarray_3d(series_list, "predict")
         feats = self.transform(series_list)
         deltas = np.array([self.shapelets_[c].delta for c in self.classes_])
         return [
