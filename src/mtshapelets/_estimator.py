@@ -76,3 +76,29 @@ def numba_threads(n_jobs: int | None) -> Iterator[int]:
         yield n
     finally:
         numba.set_num_threads(before)
+
+
+def joblib_tasks() -> int:
+    """How many tasks the search is split into under joblib's active backend.
+
+    ``1`` (one search in this process, on numba threads) unless the caller
+    chose a joblib backend with ``joblib.parallel_config`` (for example
+    ``backend="dask"`` with a dask.distributed client, or ``"threading"``):
+    then twice the backend's workers, so that the tasks balance over them.
+
+    Examples
+    --------
+    >>> joblib_tasks()
+    1
+    >>> import joblib
+    >>> with joblib.parallel_config(backend="threading", n_jobs=2):
+    ...     joblib_tasks()
+    4
+    """
+    from joblib.parallel import get_active_backend
+
+    backend, n_jobs = get_active_backend()
+    if type(backend).__name__ == "LokyBackend" and n_jobs is None:
+        return 1  # nothing configured
+    return max(2, 2 * int(backend.effective_n_jobs(n_jobs)))
+

@@ -15,7 +15,7 @@ cascade of the series and completed only for candidates that can still win
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,9 +34,12 @@ __all__ = [
     "SearchState",
     "candidate_lengths",
     "dimension_subsets",
+    "merge_results",
     "probe_stages",
     "resolve_sigma_min",
     "search",
+    "search_tasks",
+    "task_groups",
 ]
 
 #: candidates per call of the BMD kernel: bounds memory whatever the pruning.
@@ -195,13 +198,20 @@ class SearchState:
 
 @dataclass(frozen=True)
 class SearchResult:
-    """What :func:`search` learned."""
+    """What :func:`search` learned.
+
+    ``keys`` holds, per learned class, the selection key of its shapelet:
+    ``(gain, -log density, negated rank)``, the larger the better; results of
+    searches over disjoint dimension subsets merge exactly by it
+    (:func:`merge_results`).
+    """
 
     shapelets: dict[str, Shapelet]
     missing: tuple[str, ...]
     n_candidates: int
     n_windows: int
     class_counts: dict[str, int]
+    keys: dict[str, tuple] = field(default_factory=dict)
 
 
 def search(
@@ -210,13 +220,16 @@ def search(
     classes: tuple[str, ...],
     params: SearchParams,
     progress: Callable[[str], None] | None = None,
+    subsets: Sequence[int] | None = None,
 ) -> SearchResult:
     """Learn the best shapelet of every class (Alg. 1) from the series in ``bank``.
 
     Candidates of every (dimension subset, length) step are generated per
     class (Alg. 5), clustered (Alg. 6), given their BMD features (Alg. 2) and
     a threshold (Alg. 3); the highest information gain wins, ties broken by
-    the lower density at the threshold, then by Alg. 1's order.
+    the lower density at the threshold, then by Alg. 1's order.  ``subsets``
+    restricts the search to those indices of :func:`dimension_subsets`
+    (default: all).
     """
     n = len(bank)
     probe = None
@@ -230,10 +243,12 @@ def search(
     # floor per class, then score (_scout); without, stream
     scout = probe is not None and use_cluster
     plan = []
-    subsets = dimension_subsets(bank.n_dims)
-    steps = len(subsets) * len(params.lengths)
+    every = dimension_subsets(bank.n_dims)
+    chosen = range(len(every)) if subsets is None else sorted(subsets)
+    steps = len(chosen) * len(params.lengths)
     step = 0
-    for di, dims_t in enumerate(subsets):
+    for di in chosen:
+        dims_t = every[di]
         for li, length in enumerate(params.lengths):
             step += 1
             sets = _step_candidates(state, dims_t, length, extrema, use_cluster)
@@ -259,7 +274,74 @@ def search(
         n_candidates=int(state.n_candidates),
         n_windows=int(state.n_windows),
         class_counts={c: int(y[c].sum()) for c in classes},
+        keys={c: (b.ig, -b.dens, _neg(b.rank)) for c, b in best.items()},
     )
+
+
+def merge_results(results: Sequence[SearchResult], classes: tuple[str, ...]) -> SearchResult:
+    """Merge searches over disjoint dimension subsets: per class the best key wins.
+
+    Exact: the key orders candidates as one search over all subsets does
+    (pruning never drops a candidate that could win), so the merged result
+    equals that search's.
+    """
+    shapelets, keys = {}, {}
+    for c in classes:
+        got = [(r.keys[c], k) for k, r in enumerate(results) if c in r.shapelets]
+        if got:
+            key, k = max(got)
+            shapelets[c], keys[c] = results[k].shapelets[c], key
+    return SearchResult(
+        shapelets=shapelets,
+        missing=tuple(c for c in classes if c not in shapelets),
+        n_candidates=sum(r.n_candidates for r in results),
+        n_windows=sum(r.n_windows for r in results),
+        class_counts=dict(results[0].class_counts),
+        keys=keys,
+    )
+
+
+def task_groups(n_subsets: int, n_tasks: int) -> list[list[int]]:
+    """Deal the dimension-subset indices to at most ``n_tasks`` tasks of similar cost.
+
+    Subsets come by size (the larger, the costlier), so dealing them round
+    robin spreads every size over the tasks.
+
+    Examples
+    --------
+    >>> task_groups(7, 3)
+    [[0, 3, 6], [1, 4], [2, 5]]
+    """
+    n = max(1, min(n_tasks, n_subsets))
+    return [list(range(k, n_subsets, n)) for k in range(n)]
+
+
+def search_tasks(
+    bank: SeriesBank,
+    label_sets: list[frozenset[str]],
+    classes: tuple[str, ...],
+    params: SearchParams,
+    n_tasks: int,
+    progress: Callable[[str], None] | None = None,
+) -> SearchResult:
+    """:func:`search` split into ``n_tasks`` joblib tasks over the dimension subsets.
+
+    The tasks go to joblib's active backend (``joblib.parallel_config``: a
+    dask.distributed cluster with ``backend="dask"``); each task searches a
+    group of dimension subsets (:func:`task_groups`) and the results merge
+    exactly (:func:`merge_results`), so the model is the one the single
+    search finds.
+    """
+    from joblib import Parallel, delayed
+
+    groups = task_groups(len(dimension_subsets(bank.n_dims)), n_tasks)
+    jobs = (delayed(search)(bank, label_sets, classes, params, None, g) for g in groups)
+    results = []
+    for k, res in enumerate(Parallel(return_as="generator")(jobs)):
+        results.append(res)
+        if progress is not None:
+            progress(f"task {k + 1}/{len(groups)} done: {res.n_candidates} candidates")
+    return merge_results(results, classes)
 
 
 def _step_candidates(state: SearchState, dims_t, length, extrema, use_cluster) -> dict:

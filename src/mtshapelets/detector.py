@@ -16,7 +16,7 @@ import numpy as np
 
 from mtshapelets import model_io
 from mtshapelets._bank import SeriesBank, check_metric, check_sigma_min
-from mtshapelets._estimator import ParamsMixin, check_is_fitted, numba_threads
+from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
 from mtshapelets._search import (
     SearchParams,
     candidate_lengths,
@@ -24,6 +24,7 @@ from mtshapelets._search import (
     probe_stages,
     resolve_sigma_min,
     search,
+    search_tasks,
 )
 from mtshapelets._validation import TrainingData, check_int, check_series, refuse_ndarray_3d
 from mtshapelets.candidates import PRUNING
@@ -227,9 +228,13 @@ class ShapeletEventDetector(ParamsMixin):
             euclid=self.metric == "euclidean",
             dens_neg=self.tie_density == "negative",
         )
+        n_tasks = joblib_tasks()
         with numba_threads(self.n_jobs):
             bank = SeriesBank(data.series, sigma_min)
-            found = search(bank, data.label_sets, data.classes, params, progress)
+            if n_tasks > 1:
+                found = search_tasks(bank, data.label_sets, data.classes, params, n_tasks, progress)
+            else:
+                found = search(bank, data.label_sets, data.classes, params, progress)
         if not found.shapelets:
             raise DataError(
                 "no class could be learned: every episode with a label is shorter than "
