@@ -85,15 +85,36 @@ def candidate_lengths(sl_max: int, n_lengths: int) -> tuple[int, ...]:
     return tuple(out)
 
 
-def dimension_subsets(n_dims: int) -> list[tuple[int, ...]]:
+#: without ``max_subset_size``, more dimensions than this are refused: 2^D - 1
+#: subsets (4,095 at 12) would make the search grow without bound
+MAX_DIMS_UNLIMITED = 12
+
+
+def dimension_subsets(n_dims: int, max_size: int | None = None) -> list[tuple[int, ...]]:
     """Every non-empty subset of ``range(n_dims)``, by size then lexicographically.
+
+    ``max_size`` keeps the subsets of at most that many dimensions.  Without
+    it, ``n_dims`` above :data:`MAX_DIMS_UNLIMITED` raises ``ValueError``
+    (the count grows as ``2^n_dims``); nothing is generated before the check.
 
     Examples
     --------
     >>> dimension_subsets(3)
     [(0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2)]
+    >>> dimension_subsets(3, max_size=1)
+    [(0,), (1,), (2,)]
+    >>> len(dimension_subsets(40, max_size=2))
+    820
     """
-    return [c for r in range(1, n_dims + 1) for c in itertools.combinations(range(n_dims), r)]
+    if max_size is None:
+        if n_dims > MAX_DIMS_UNLIMITED:
+            raise ValueError(
+                f"{n_dims} dimensions give 2^{n_dims} - 1 dimension subsets; pass "
+                f"max_subset_size (e.g. 3) to search only subsets of up to that many dimensions"
+            )
+        max_size = n_dims
+    top = min(int(max_size), n_dims)
+    return [c for r in range(1, top + 1) for c in itertools.combinations(range(n_dims), r)]
 
 
 def probe_stages(n: int) -> list[np.ndarray]:
@@ -167,6 +188,7 @@ class SearchParams:
     pruning: str
     euclid: bool
     dens_neg: bool
+    max_subset_size: int | None = None
 
 
 @dataclass
@@ -243,7 +265,7 @@ def search(
     # floor per class, then score (_scout); without, stream
     scout = probe is not None and use_cluster
     plan = []
-    every = dimension_subsets(bank.n_dims)
+    every = dimension_subsets(bank.n_dims, params.max_subset_size)
     chosen = range(len(every)) if subsets is None else sorted(subsets)
     steps = len(chosen) * len(params.lengths)
     step = 0
@@ -334,7 +356,7 @@ def search_tasks(
     """
     from joblib import Parallel, delayed
 
-    groups = task_groups(len(dimension_subsets(bank.n_dims)), n_tasks)
+    groups = task_groups(len(dimension_subsets(bank.n_dims, params.max_subset_size)), n_tasks)
     jobs = (delayed(search)(bank, label_sets, classes, params, None, g) for g in groups)
     results = []
     for k, res in enumerate(Parallel(return_as="generator")(jobs)):
