@@ -22,6 +22,7 @@ from mtshapelets.cli._params import (
     learning_params,
     nonnegative_int,
 )
+from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "cross-validate event detection on a data set and print Table I"
 
@@ -82,19 +83,18 @@ def _detector_factory() -> Any:
     return ShapeletEventDetector
 
 
-def _progress(line: str) -> None:
-    sys.stderr.write(f"evaluate: {line}\n")
-    sys.stderr.flush()
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``evaluate``; return the exit status."""
+    if args.json is not None:
+        check_output_path(args.json)  # fail before the long run, not after it
+    with ProgressDisplay("evaluate: ", quiet=args.quiet) as display:
+        return _evaluate(args, display.callback)
+
+
+def _evaluate(args: argparse.Namespace, progress) -> int:
     from mtshapelets._atomic import atomic_open
     from mtshapelets.evaluation import cross_validate
 
-    if args.json is not None:
-        check_output_path(args.json)  # fail before the long run, not after it
-    progress = None if args.quiet else _progress
     dataset = _load_dataset(args.data)
     if progress:
         progress(f"{len(dataset)} episodes, classes {', '.join(dataset.classes) or '(none)'}")

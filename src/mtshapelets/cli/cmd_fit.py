@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from mtshapelets.cli._common import check_output_path, load_dataset, stderr_progress
+from mtshapelets.cli._common import check_output_path, load_dataset
 from mtshapelets.cli._params import add_learning_arguments, add_quiet_argument, learning_params
+from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "learn one shapelet per event class from a db.csv file and save the model as JSON"
 
@@ -27,10 +28,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Fit and save; print a one-line summary per class."""
+    check_output_path(args.output)
+    with ProgressDisplay(quiet=args.quiet) as display:
+        return _fit(args, display.callback)
+
+
+def _fit(args: argparse.Namespace, progress) -> int:
     from mtshapelets.detector import ShapeletEventDetector
 
-    check_output_path(args.output)
-    progress = stderr_progress(args.quiet)
     ds = load_dataset(args.data)
     if progress:
         progress(f"loaded {len(ds)} episodes, classes {', '.join(ds.classes)}")

@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from mtshapelets.cli._common import load_dataset, stderr_progress, write_json
+from mtshapelets.cli._common import load_dataset, write_json
 from mtshapelets.cli._params import (
     add_learning_arguments,
     add_quiet_argument,
@@ -23,6 +23,7 @@ from mtshapelets.cli._params import (
     nonnegative_int,
     positive_int,
 )
+from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "cross-validate a grid of learning parameters (in parallel, locally or on Dask)"
 
@@ -97,8 +98,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep; print the table, write JSON and the plot."""
-    from mtshapelets.sweep import sweep
-
     if args.scheduler is not None and args.backend != "dask":
         raise ValueError("--scheduler needs --backend dask")
     grid: dict[str, list] = {}
@@ -116,7 +115,13 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"--out is not a directory: {out}")
-    progress = stderr_progress(args.quiet)
+    with ProgressDisplay(quiet=args.quiet) as display:
+        return _sweep(args, grid, base, out, display.callback)
+
+
+def _sweep(args: argparse.Namespace, grid: dict, base: dict, out: Path, progress) -> int:
+    from mtshapelets.sweep import sweep
+
     dataset = load_dataset(args.data)
     if progress:
         progress(f"loaded {len(dataset)} episodes from {args.data}")
