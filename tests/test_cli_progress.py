@@ -57,6 +57,25 @@ def _fit_on_a_terminal(data_csv, out):
     return proc, b"".join(chunks).decode("utf-8", "replace")
 
 
+def _fit_on_a_pipe(data_csv, out, *extra):
+    return subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mtshapelets",
+            "fit",
+            str(data_csv),
+            "-o",
+            str(out),
+            *FIT_ARGS,
+            *extra,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
 def test_fit_shows_a_bar_on_a_terminal_and_plain_lines_on_a_pipe(data_csv, tmp_path):
     proc, tty_err = _fit_on_a_terminal(data_csv, tmp_path / "a.json")
     assert proc.returncode == 0, tty_err
@@ -64,42 +83,13 @@ def test_fit_shows_a_bar_on_a_terminal_and_plain_lines_on_a_pipe(data_csv, tmp_p
     assert "%|" in tty_err and any(part and part[0] != "\n" for part in tty_err.split("\r")[1:])
     assert "step" in tty_err
 
-    piped = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "mtshapelets",
-            "fit",
-            str(data_csv),
-            "-o",
-            str(tmp_path / "b.json"),
-            *FIT_ARGS,
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    piped = _fit_on_a_pipe(data_csv, tmp_path / "b.json")
     assert piped.returncode == 0, piped.stderr
     assert "\r" not in piped.stderr and "%|" not in piped.stderr
     steps = [ln for ln in piped.stderr.splitlines() if "] step " in ln]
     assert steps and all(ln.startswith("[") for ln in steps)
 
-    quiet = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "mtshapelets",
-            "fit",
-            str(data_csv),
-            "-o",
-            str(tmp_path / "c.json"),
-            *FIT_ARGS,
-            "-q",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    quiet = _fit_on_a_pipe(data_csv, tmp_path / "c.json", "-q")
     assert quiet.returncode == 0
     assert "step" not in quiet.stderr
 
