@@ -66,7 +66,7 @@ BAD = [
     (["--sl-max", "0"], "positive integer"),
     (["--d-max", "inf"], "number >= 0"),
     (["--sigma-min", "-0.1"], "positive number"),
-    (["--n-jobs", "0"], "-1 or a positive integer"),
+    (["--n-jobs", "0"], "non-zero integer"),
     (["--min-class-episodes", "-2"], "non-negative integer"),
 ]
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import inspect
+import sys
 from collections.abc import Iterator
 from typing import Any
 
@@ -41,15 +42,62 @@ class ParamsMixin:
         changed = [
             f"{n}={getattr(self, n)!r}"
             for n in self._param_names()
-            if getattr(self, n) != defaults.get(n)
+            if not _same(getattr(self, n), defaults.get(n))
         ]
         return f"{type(self).__name__}({', '.join(changed)})"
+
+    def __sklearn_tags__(self):
+        """Return scikit-learn's ``Tags`` of this estimator (needs scikit-learn >= 1.6).
+
+        Examples
+        --------
+        >>> from mtshapelets import ShapeletEventDetector
+        >>> ShapeletEventDetector().__sklearn_tags__().requires_fit
+        True
+        """
+        from mtshapelets._sklearn_compat import detector_tags
+
+        return detector_tags()
+
+
+def _same(value: object, default: object) -> bool:
+    """``value`` is the default (arrays and other odd values set by hand count as changed)."""
+    if value is default:
+        return True
+    if type(value) is not type(default):
+        return False
+    try:
+        return bool(value == default)
+    except (TypeError, ValueError):
+        return False
+
+
+def not_fitted_error(message: str) -> NotFittedError:
+    """Return a :class:`NotFittedError` for ``message``.
+
+    When ``sklearn.exceptions`` is already loaded, the error is also an
+    instance of scikit-learn's ``NotFittedError``: code that can name that
+    class has imported it, so it catches ours, and a process without
+    scikit-learn never pays for importing it (about 3 s on a loaded 2-core
+    machine, see ``docs/decisions/sklearn-checks.md``).
+
+    Examples
+    --------
+    >>> err = not_fitted_error("not fitted")
+    >>> isinstance(err, ValueError) and isinstance(err, AttributeError)
+    True
+    """
+    if "sklearn.exceptions" in sys.modules:
+        from mtshapelets._sklearn_compat import SklearnNotFittedError
+
+        return SklearnNotFittedError(message)
+    return NotFittedError(message)
 
 
 def check_is_fitted(estimator: object, attribute: str) -> None:
     """Raise :class:`NotFittedError` unless ``estimator`` has ``attribute``."""
     if not hasattr(estimator, attribute):
-        raise NotFittedError(
+        raise not_fitted_error(
             f"this {type(estimator).__name__} is not fitted yet: call fit() or load() first"
         )
 

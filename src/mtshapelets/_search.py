@@ -175,6 +175,11 @@ def resolve_sigma_min(
             f"sigma_min=None: every episode with an empty label set is shorter than "
             f"{length} samples, so no window std can be measured; pass sigma_min explicitly"
         )
+    if value == 0:
+        raise DataError(
+            f"sigma_min=None: every window of {length} samples in the episodes with an empty "
+            "label set is constant, so the estimate is 0; pass sigma_min > 0 explicitly"
+        )
     return float(value)
 
 

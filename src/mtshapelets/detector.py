@@ -15,8 +15,9 @@ from typing import Any
 import numpy as np
 
 from mtshapelets import model_io
-from mtshapelets._bank import SeriesBank, check_metric, check_sigma_min
+from mtshapelets._bank import SeriesBank, check_sigma_min
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
+from mtshapelets._params import validate_params
 from mtshapelets._search import (
     SearchParams,
     candidate_lengths,
@@ -26,10 +27,9 @@ from mtshapelets._search import (
     search,
     search_tasks,
 )
-from mtshapelets._validation import TrainingData, check_int, check_series, refuse_ndarray_3d
-from mtshapelets.candidates import PRUNING
+from mtshapelets._validation import TrainingData, check_series, refuse_ndarray_3d
 from mtshapelets.dataset import Dataset
-from mtshapelets.detection import detect_shapelet, minima_order
+from mtshapelets.detection import detect_shapelet
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event
 from mtshapelets.streaming import StreamingDetector
@@ -118,6 +118,7 @@ class ShapeletEventDetector(ParamsMixin):
 
     def __init__(
         self,
+        *,
         sl_max: int = 50,
         n_lengths: int = 3,
         d_max: float = 0.5,
@@ -142,34 +143,7 @@ class ShapeletEventDetector(ParamsMixin):
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
-        check_int("sl_max", self.sl_max, 1)
-        check_int("n_lengths", self.n_lengths, 1)
-        check_int("w_ext", self.w_ext, 1)
-        try:
-            d_max = float(self.d_max)
-        except (TypeError, ValueError):
-            d_max = float("nan")
-        if not np.isfinite(d_max) or d_max < 0:
-            raise ValueError(f"d_max must be a finite number >= 0, got {self.d_max!r}")
-        if self.sigma_min is not None:
-            check_sigma_min(self.sigma_min)
-        if self.pruning not in PRUNING:
-            raise ValueError(f"pruning must be one of {tuple(PRUNING)}, got {self.pruning!r}")
-        check_metric(self.metric)
-        try:
-            minima_order(1, float(self.minima_window))
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"minima_window must be a positive number, got {self.minima_window!r}"
-            ) from None
-        if self.tie_density not in ("positive", "negative"):
-            raise ValueError(
-                f"tie_density must be 'positive' or 'negative', got {self.tie_density!r}"
-            )
-        if self.n_jobs is not None and (
-            isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, int) or self.n_jobs == 0
-        ):
-            raise ValueError(f"n_jobs must be None or a non-zero integer, got {self.n_jobs!r}")
+        validate_params(self.get_params())
 
     def _check_fitted(self) -> None:
         check_is_fitted(self, "shapelets_")

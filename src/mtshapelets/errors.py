@@ -37,8 +37,16 @@ class ModelError(MtsError, ValueError):
     """A model file is malformed or of an unsupported schema version."""
 
 
-class NotFittedError(MtsError, AttributeError):
-    """An estimator was used before :meth:`fit` (or :meth:`load`)."""
+class NotFittedError(MtsError, ValueError, AttributeError):
+    """An estimator was used before :meth:`fit` (or :meth:`load`).
+
+    A ``ValueError`` and an ``AttributeError``, like scikit-learn's
+    ``sklearn.exceptions.NotFittedError``.  When scikit-learn's exceptions
+    module is loaded in the process, the error raised is also an instance of
+    scikit-learn's class (see :func:`mtshapelets._estimator.not_fitted_error`),
+    so ``except sklearn.exceptions.NotFittedError`` catches it; scikit-learn
+    stays optional and is never imported for this.
+    """
 
 
 class TimeStampWarning(UserWarning):

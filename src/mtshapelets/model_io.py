@@ -4,7 +4,7 @@ Schema (version 1)::
 
     {"format": "mtshapelets-model", "schema_version": 1,
      "library_version": "0.1.0",
-     "params": {... every __init__ parameter ...},
+     "params": {... every row of mtshapelets._params.PARAMS ...},
      "sigma_min": 0.33, "n_dims": 3, "rate": 25.0, "dim_names": ["x", "y", "z"],
      "lengths": [16, 33, 50],
      "training": {"n_episodes": 414, "n_candidates": 1982, "n_windows": 5788041,
@@ -16,7 +16,8 @@ Schema (version 1)::
 
 Floats are written with ``repr`` precision, so a loaded model equals the saved
 one bit for bit.  A non-finite density (degenerate threshold) is written as
-the string ``"inf"``.
+the string ``"inf"``.  The full schema and what loading checks are in
+``docs/formats.md``.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import numpy as np
 
 from mtshapelets._atomic import atomic_open
 from mtshapelets._config import MODEL_SCHEMA_VERSION
+from mtshapelets._params import PARAMS
 from mtshapelets.errors import ModelError
 from mtshapelets.shapelet import Shapelet
 
@@ -63,7 +65,7 @@ def model_to_dict(det: Any) -> dict[str, Any]:
         "format": FORMAT,
         "schema_version": MODEL_SCHEMA_VERSION,
         "library_version": __version__,
-        "params": det.get_params(),
+        "params": {p.key: getattr(det, p.name) for p in PARAMS},
         "sigma_min": float(det.sigma_min_),
         "n_dims": int(det.n_dims_),
         "rate": det.rate_,
@@ -113,98 +115,83 @@ def _int(v: Any, where: str, minimum: int = 0) -> int:
     return int(v)
 
 
-def model_from_dict(data: Any, cls: type, where: str = "model"):
-    """Build a fitted ``cls`` from :func:`model_to_dict` output, validating everything.
-
-    ``cls`` is the estimator class (:class:`~mtshapelets.ShapeletEventDetector`
-    or a subclass): this module knows the JSON, not the estimator, so it
-    never imports it.
-    """
-    if not isinstance(data, dict):
-        raise ModelError(f"{where}: top level must be a JSON object")
-    if data.get("format") != FORMAT:
-        raise ModelError(f"{where}: not an mtshapelets model (format {data.get('format')!r})")
-    version = _get(data, "schema_version", where)
-    if version != MODEL_SCHEMA_VERSION:
-        raise ModelError(
-            f"{where}: schema_version {version!r} is not supported "
-            f"(this library reads version {MODEL_SCHEMA_VERSION})"
-        )
+def _read_params(data: dict, where: str) -> dict[str, Any]:
+    """Return ``params`` as ``__init__`` keywords, each checked by the parameter table."""
     params = _get(data, "params", where)
     if not isinstance(params, dict):
         raise ModelError(f"{where}: 'params' must be an object")
-    valid = set(cls._param_names())
-    unknown = set(params) - valid
+    by_key = {p.key: p for p in PARAMS}
+    unknown = set(params) - set(by_key)
     if unknown:
         raise ModelError(f"{where}: unknown parameters {sorted(unknown)}")
-    det = cls(**params)
-    try:
-        det._validate_params()
-    except ValueError as exc:
-        raise ModelError(f"{where}: params: {exc}") from None
-    sigma_min = _num(_get(data, "sigma_min", where), f"{where}: sigma_min")
-    if sigma_min < 0:
-        raise ModelError(f"{where}: sigma_min must be >= 0, got {sigma_min}")
-    n_dims = _int(_get(data, "n_dims", where), f"{where}: n_dims", 1)
-    lengths = _get(data, "lengths", where)
-    if not isinstance(lengths, list) or not lengths:
-        raise ModelError(f"{where}: 'lengths' must be a non-empty list")
-    lengths = tuple(_int(v, f"{where}: lengths", 1) for v in lengths)
-    training = _get(data, "training", where)
+    out = {}
+    for key, value in params.items():
+        p = by_key[key]
+        try:
+            p.check(value)
+        except ValueError as exc:
+            raise ModelError(f"{where}: params: {exc}") from None
+        out[p.name] = value
+    return out
+
+
+def _read_dims(spec: dict, n_dims: int, w: str) -> tuple[int, ...]:
+    dims = _get(spec, "dims", w)
+    if not isinstance(dims, list) or not dims:
+        raise ModelError(f"{w}: 'dims' must be a non-empty list")
+    dims_t = tuple(_int(d, f"{w}: dims", 0) for d in dims)
+    if max(dims_t) >= n_dims:
+        raise ModelError(f"{w}: dims {list(dims_t)} out of range for n_dims={n_dims}")
+    if len(set(dims_t)) != len(dims_t):
+        raise ModelError(f"{w}: dims {list(dims_t)} repeat a dimension")
+    return dims_t
+
+
+def _read_values(spec: dict, length: int, n: int, w: str) -> np.ndarray:
+    values = _get(spec, "values", w)
+    if not isinstance(values, list) or len(values) != length:
+        raise ModelError(f"{w}: 'values' must be a list of {length} rows")
+    for r, row in enumerate(values):
+        if not isinstance(row, list) or len(row) != n:
+            raise ModelError(f"{w}: values row {r} must hold {n} numbers")
+        for v in row:
+            _num(v, f"{w}: values row {r}")
+    return np.array(values, dtype=np.float64).reshape(length, n)
+
+
+def _read_density(spec: dict, w: str) -> float:
+    density = _num(_get(spec, "density", w), f"{w}: density", finite=False, allow_inf_str=True)
+    if math.isnan(density) or density < 0:
+        raise ModelError(f'{w}: density must be a number >= 0 or "inf", got {density!r}')
+    return density
+
+
+def _read_class(label: str, spec: Any, n_dims: int, where: str) -> Shapelet:
+    """Return one ``classes.<label>`` entry as a :class:`Shapelet`, every field checked."""
+    w = f"{where}: class {label!r}"
+    dims = _read_dims(spec, n_dims, w)
+    length = _int(_get(spec, "length", w), f"{w}: length", 1)
+    values = _read_values(spec, length, len(dims), w)
+    delta = _num(_get(spec, "delta", w), f"{w}: delta")
+    if delta < 0:
+        raise ModelError(f"{w}: delta must be a finite number >= 0, got {delta!r}")
+    provenance = spec.get("provenance", {})
+    if not isinstance(provenance, dict):
+        raise ModelError(f"{w}: 'provenance' must be an object")
+    return Shapelet(
+        label=label,
+        values=values,
+        dims=dims,
+        delta=delta,
+        info_gain=_num(_get(spec, "info_gain", w), f"{w}: info_gain"),
+        density=_read_density(spec, w),
+        provenance=provenance,
+    )
+
+
+def _read_training(det: Any, training: Any, where: str) -> None:
     if not isinstance(training, dict):
         raise ModelError(f"{where}: 'training' must be an object")
-    classes = _get(data, "classes", where)
-    if not isinstance(classes, dict) or not classes:
-        raise ModelError(f"{where}: 'classes' must be a non-empty object")
-    shapelets = {}
-    for label, spec in classes.items():
-        w = f"{where}: class {label!r}"
-        dims = _get(spec, "dims", w)
-        if not isinstance(dims, list) or not dims:
-            raise ModelError(f"{w}: 'dims' must be a non-empty list")
-        dims_t = tuple(_int(d, f"{w}: dims", 0) for d in dims)
-        if max(dims_t) >= n_dims or len(set(dims_t)) != len(dims_t):
-            raise ModelError(f"{w}: dims {dims_t} invalid for n_dims={n_dims}")
-        length = _int(_get(spec, "length", w), f"{w}: length", 1)
-        values = _get(spec, "values", w)
-        if not isinstance(values, list) or len(values) != length:
-            raise ModelError(f"{w}: 'values' must be a list of {length} rows")
-        for r, row in enumerate(values):
-            if not isinstance(row, list) or len(row) != len(dims_t):
-                raise ModelError(f"{w}: values row {r} must hold {len(dims_t)} numbers")
-            for v in row:
-                _num(v, f"{w}: values row {r}")
-        provenance = spec.get("provenance", {})
-        if not isinstance(provenance, dict):
-            raise ModelError(f"{w}: 'provenance' must be an object")
-        shapelets[str(label)] = Shapelet(
-            label=str(label),
-            values=np.array(values, dtype=np.float64).reshape(length, len(dims_t)),
-            dims=dims_t,
-            delta=_num(_get(spec, "delta", w), f"{w}: delta"),
-            info_gain=_num(_get(spec, "info_gain", w), f"{w}: info_gain"),
-            density=_num(
-                _get(spec, "density", w), f"{w}: density", finite=False, allow_inf_str=True
-            ),
-            provenance=provenance,
-        )
-    det.classes_ = tuple(sorted(shapelets))
-    det.shapelets_ = {c: shapelets[c] for c in det.classes_}
-    det.sigma_min_ = sigma_min
-    det.n_dims_ = n_dims
-    rate = data.get("rate")
-    det.rate_ = None if rate is None else _num(rate, f"{where}: rate")
-    if det.rate_ is not None and det.rate_ <= 0:
-        raise ModelError(f"{where}: rate must be positive, got {det.rate_}")
-    names = data.get("dim_names")
-    if names is not None and (
-        not isinstance(names, list)
-        or len(names) != n_dims
-        or not all(isinstance(v, str) for v in names)
-    ):
-        raise ModelError(f"{where}: 'dim_names' must be a list of {n_dims} strings")
-    det.dim_names_ = None if names is None else tuple(names)
-    det.lengths_ = lengths
     det.n_candidates_ = _int(training.get("n_candidates", 0), f"{where}: n_candidates")
     det.n_windows_ = _int(training.get("n_windows", 0), f"{where}: n_windows")
     det.n_train_ = _int(training.get("n_episodes", 0), f"{where}: n_episodes")
@@ -217,6 +204,79 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
     if not isinstance(unlearned, list):
         raise ModelError(f"{where}: 'unlearned_classes' must be a list")
     det.unlearned_classes_ = tuple(str(v) for v in unlearned)
+
+
+def _read_rate(data: dict, where: str) -> float | None:
+    rate = data.get("rate")
+    if rate is None:
+        return None
+    value = _num(rate, f"{where}: rate")
+    if value <= 0:
+        raise ModelError(f"{where}: rate must be positive, got {value}")
+    return value
+
+
+def _read_dim_names(data: dict, n_dims: int, where: str) -> tuple[str, ...] | None:
+    names = data.get("dim_names")
+    if names is None:
+        return None
+    if (
+        not isinstance(names, list)
+        or len(names) != n_dims
+        or not all(isinstance(v, str) for v in names)
+    ):
+        raise ModelError(f"{where}: 'dim_names' must be a list of {n_dims} strings")
+    return tuple(names)
+
+
+def _check_header(data: Any, where: str) -> None:
+    if not isinstance(data, dict):
+        raise ModelError(f"{where}: top level must be a JSON object")
+    if data.get("format") != FORMAT:
+        raise ModelError(f"{where}: not an mtshapelets model (format {data.get('format')!r})")
+    version = _get(data, "schema_version", where)
+    if version != MODEL_SCHEMA_VERSION:
+        raise ModelError(
+            f"{where}: schema_version {version!r} is not supported "
+            f"(this library reads version {MODEL_SCHEMA_VERSION})"
+        )
+
+
+def model_from_dict(data: Any, cls: type, where: str = "model"):
+    """Build a fitted ``cls`` from :func:`model_to_dict` output, validating everything.
+
+    ``cls`` is the estimator class (:class:`~mtshapelets.ShapeletEventDetector`
+    or a subclass): this module knows the JSON, not the estimator, so it
+    never imports it.  A model that is well-formed JSON but means nothing
+    (``delta < 0``, ``sigma_min <= 0``, dimensions out of range or repeated,
+    an empty shapelet, a NaN density, ...) is refused with one
+    :class:`~mtshapelets.ModelError` line that names the field.
+    """
+    _check_header(data, where)
+    det = cls(**_read_params(data, where))
+    sigma_min = _num(_get(data, "sigma_min", where), f"{where}: sigma_min")
+    if sigma_min <= 0:
+        raise ModelError(f"{where}: sigma_min must be a finite number > 0, got {sigma_min!r}")
+    n_dims = _int(_get(data, "n_dims", where), f"{where}: n_dims", 1)
+    lengths = _get(data, "lengths", where)
+    if not isinstance(lengths, list) or not lengths:
+        raise ModelError(f"{where}: 'lengths' must be a non-empty list")
+    lengths = tuple(_int(v, f"{where}: lengths", 1) for v in lengths)
+    training = _get(data, "training", where)
+    classes = _get(data, "classes", where)
+    if not isinstance(classes, dict) or not classes:
+        raise ModelError(f"{where}: 'classes' must be a non-empty object")
+    shapelets = {
+        str(label): _read_class(str(label), spec, n_dims, where) for label, spec in classes.items()
+    }
+    det.classes_ = tuple(sorted(shapelets))
+    det.shapelets_ = {c: shapelets[c] for c in det.classes_}
+    det.sigma_min_ = sigma_min
+    det.n_dims_ = n_dims
+    det.rate_ = _read_rate(data, where)
+    det.dim_names_ = _read_dim_names(data, n_dims, where)
+    det.lengths_ = lengths
+    _read_training(det, training, where)
     return det
 
 

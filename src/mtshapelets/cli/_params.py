@@ -1,52 +1,50 @@
 """The learning-parameter options shared by ``fit`` and ``evaluate``.
 
-Options left out on the command line are left out of the parameters too, so
-the detector's own defaults apply (one place defines them).  Values are
-checked while parsing, so a bad one ends the command with one line before any
-data is read.
+The options are made from the parameter table :data:`mtshapelets._params.PARAMS`
+(flag, type, domain, help text and default all come from there).  Options left
+out on the command line are left out of the parameters too, so the detector's
+own defaults apply.  Values are checked while parsing, so a bad one ends the
+command with one line before any data is read.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 from collections.abc import Callable
 from typing import Any
 
+from mtshapelets._params import PARAMS, Domain, FloatRange, IntRange
+
 __all__ = ["add_learning_arguments", "learning_params"]
 
-#: command-line option -> detector parameter
-_OPTIONS: dict[str, str] = {
-    "--sl-max": "sl_max",
-    "--n-lengths": "n_lengths",
-    "--d-max": "d_max",
-    "--sigma-min": "sigma_min",
-    "--w-ext": "w_ext",
-    "--pruning": "pruning",
-    "--metric": "metric",
-    "--minima-window": "minima_window",
-    "--n-jobs": "n_jobs",
-}
+
+def arg_type(domain: Domain) -> Callable[[str], Any]:
+    """Return an argparse ``type`` that parses with ``domain`` (errors: one usage line).
+
+    Examples
+    --------
+    >>> arg_type(IntRange(1))("7")
+    7
+    """
+
+    def parse(text: str) -> Any:
+        try:
+            return domain.parse(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = type(domain).__name__
+    return parse
 
 
-def _int(text: str, minimum: int, what: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
-    if value < minimum:
-        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """Parse an integer >= 1 (an argparse ``type``)."""
-    return _int(text, 1, "a positive integer")
-
-
-def nonnegative_int(text: str) -> int:
-    """Parse an integer >= 0, e.g. a seed (an argparse ``type``)."""
-    return _int(text, 0, "a non-negative integer")
+#: an integer >= 1 (an argparse ``type``)
+positive_int = arg_type(IntRange(1))
+#: an integer >= 0, e.g. a seed (an argparse ``type``)
+nonnegative_int = arg_type(IntRange(0))
+#: a finite number > 0 (an argparse ``type``)
+positive_float = arg_type(FloatRange(0.0, strict=True))
+#: a finite number >= 0 (an argparse ``type``)
+nonnegative_float = arg_type(FloatRange(0.0))
 
 
 def folds_arg(text: str) -> int:
@@ -59,36 +57,12 @@ def folds_arg(text: str) -> int:
 
 def fraction_arg(text: str) -> float:
     """Parse a number strictly between 0 and 1 (an argparse ``type``)."""
-    return _float(text, lambda v: 0.0 < v < 1.0, "a number between 0 and 1")
-
-
-def _float(text: str, ok: Callable[[float], bool], what: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
-    if not math.isfinite(value) or not ok(value):
-        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
-    return value
-
-
-def positive_float(text: str) -> float:
-    """Parse a finite number > 0 (an argparse ``type``)."""
-    return _float(text, lambda v: v > 0, "a positive number")
-
-
-def nonnegative_float(text: str) -> float:
-    """Parse a finite number >= 0 (an argparse ``type``)."""
-    return _float(text, lambda v: v >= 0, "a number >= 0")
-
-
-def _n_jobs(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value == 0 or value < -1:
-        raise argparse.ArgumentTypeError(f"expected -1 or a positive integer, got {text!r}")
+        value = float("nan")
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number between 0 and 1, got {text!r}")
     return value
 
 
@@ -109,66 +83,23 @@ def add_learning_arguments(parser: argparse.ArgumentParser) -> None:
     {'sl_max': 40, 'pruning': 'none'}
     """
     g = parser.add_argument_group("learning parameters (default: the detector's defaults)")
-    g.add_argument(
-        "--sl-max",
-        type=positive_int,
-        metavar="L",
-        help="maximum shapelet length in samples (default 50)",
-    )
-    g.add_argument(
-        "--n-lengths",
-        type=positive_int,
-        metavar="N",
-        help="number of candidate lengths N_max: floor(sl_max*i/N), i=1..N (default 3)",
-    )
-    g.add_argument(
-        "--d-max",
-        type=nonnegative_float,
-        metavar="D",
-        help="clustering threshold of the candidate pruning (default 0.5)",
-    )
-    g.add_argument(
-        "--sigma-min",
-        type=positive_float,
-        metavar="S",
-        help="z-normalisation noise floor (default: estimated from the training "
-        "episodes without events)",
-    )
-    g.add_argument(
-        "--w-ext",
-        type=positive_int,
-        metavar="W",
-        help="window of the relative extrema for candidates (default 25)",
-    )
-    g.add_argument(
-        "--pruning",
-        choices=("both", "extrema", "cluster", "none"),
-        help="candidate pruning steps to use (default both)",
-    )
-    g.add_argument(
-        "--metric",
-        choices=("manhattan", "euclidean"),
-        help="distance of the best-match distance (default manhattan)",
-    )
-    g.add_argument(
-        "--minima-window",
-        type=positive_float,
-        metavar="F",
-        help="relative-minimum window of detection as a fraction of len(s) (default 0.5)",
-    )
-    g.add_argument(
-        "--n-jobs",
-        type=_n_jobs,
-        metavar="J",
-        help="threads for learning (-1: all cores; default: the detector's)",
-    )
+    for p in PARAMS:
+        if p.flag is None:
+            continue
+        choices = p.domain.choices
+        if choices is not None:
+            g.add_argument(p.flag, dest=p.name, choices=choices, help=p.cli_help())
+        else:
+            g.add_argument(
+                p.flag, dest=p.name, type=arg_type(p.domain), metavar=p.metavar, help=p.cli_help()
+            )
 
 
 def learning_params(args: argparse.Namespace) -> dict[str, Any]:
     """Return the detector parameters given on the command line (others omitted)."""
     out = {}
-    for param in _OPTIONS.values():
-        value = getattr(args, param, None)
+    for p in PARAMS:
+        value = getattr(args, p.name, None) if p.flag else None
         if value is not None:
-            out[param] = value
+            out[p.name] = value
     return out
