@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 import mtshapelets as mts
+from mtshapelets._params import PARAMS
 from mtshapelets.cli.main import SUBCOMMANDS, build_parser
 from toydata import toy_dataset
 
@@ -166,7 +167,8 @@ def test_formats_documents_every_model_key(model_dict):
     c = next(iter(model_dict["classes"].values()))
     parts = {
         "top": model_dict,
-        "params": model_dict["params"],
+        # every parameter of the table; some are written only when not the default
+        "params": {p.key: None for p in PARAMS},
         "training": model_dict["training"],
         "class": c,
         "provenance": c["provenance"],

@@ -76,8 +76,20 @@ def test_choices_are_the_codes_choices():
 def test_model_json_params_follow_the_table(fitted):
     det = fitted[0]
     params = det.to_dict()["params"]
-    assert list(params) == [p.key for p in PARAMS]
-    assert params == det.get_params()
+    assert list(params) == [p.key for p in PARAMS if not p.omit_default]
+    assert params == {k: v for k, v in det.get_params().items() if k in params}
+
+
+def test_a_later_parameter_is_written_only_when_it_is_not_its_default(fitted, tmp_path):
+    det, series, labels = fitted
+    assert "max_subset_size" not in det.to_dict()["params"]
+    limited = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5, max_subset_size=1)
+    limited.fit(series, labels)
+    assert limited.to_dict()["params"]["max_subset_size"] == 1
+    assert all(len(s.dims) == 1 for s in limited.shapelets_.values())
+    p = tmp_path / "m.json"
+    limited.save(p)
+    assert mts.ShapeletEventDetector.load(p).max_subset_size == 1
 
 
 def test_docs_table_is_generated_from_the_table():
@@ -211,7 +223,8 @@ def test_saved_params_are_byte_identical(fitted, tmp_path):
     p = tmp_path / "m.json"
     det.save(p)
     text = p.read_text()
-    want = json.dumps({"params": det.get_params()}, indent=1)[2:-2].strip()
+    before = {k: v for k, v in det.get_params().items() if k != "max_subset_size"}
+    want = json.dumps({"params": before}, indent=1)[2:-2].strip()
     assert want in text
 
 

@@ -241,6 +241,12 @@ class Param:
         How the CLI help states the default; ``None``: ``(default <default>)``.
     json_key : str or None
         Key in the model JSON's ``params``; ``None``: the name.
+    omit_default : bool
+        Leave the key out of the model JSON while the value is the default.
+        Every parameter added after the first release sets it: its default
+        must reproduce the behaviour from before it existed, so models fitted
+        without it stay byte-identical and files written before it load with
+        the default.
     """
 
     name: str
@@ -251,6 +257,7 @@ class Param:
     metavar: str | None = None
     default_text: str | None = None
     json_key: str | None = None
+    omit_default: bool = False
 
     @property
     def key(self) -> str:
@@ -260,6 +267,12 @@ class Param:
     def check(self, value: object) -> None:
         """Raise ``ValueError`` naming the parameter unless ``value`` is allowed."""
         self.domain.check(self.name, value)
+
+    def written(self, value: object) -> bool:
+        """Return whether ``value`` goes into the model JSON (see ``omit_default``)."""
+        if not self.omit_default:
+            return True
+        return not (type(value) is type(self.default) and value == self.default)
 
     def cli_help(self) -> str:
         """Return the help line of the command-line option, default included."""
@@ -340,6 +353,16 @@ PARAMS: tuple[Param, ...] = (
         "J",
         default_text="default: all cores",
     ),
+    Param(
+        "max_subset_size",
+        Optional(IntRange(1)),
+        None,
+        "largest dimension subset searched; null: every subset (at most 12 dimensions)",
+        "--max-subset-size",
+        "K",
+        default_text="default: every subset",
+        omit_default=True,
+    ),
 )
 
 
@@ -391,8 +414,9 @@ def params_markdown() -> str:
     ]
     for p in PARAMS:
         flag = f"`{p.flag}`" if p.flag else "—"
+        note = " (written only when not the default)" if p.omit_default else ""
         rows.append(
             f"| `{p.key}` | {p.domain.describe()} | `{json.dumps(p.default)}` | {flag} "
-            f"| {_md(p.help)} |"
+            f"| {_md(p.help)}{note} |"
         )
     return "\n".join(rows)

@@ -73,6 +73,10 @@ class ShapeletEventDetector(ParamsMixin):
     n_jobs : int or None, default None
         Threads for the kernels (``None``/``-1``: all).  Results do not depend
         on it.
+    max_subset_size : int or None, default None
+        Search only dimension subsets of at most this many dimensions.
+        ``None``: every non-empty subset, refused above 12 dimensions (the
+        count grows as ``2^D``).
 
     Attributes
     ----------
@@ -129,6 +133,7 @@ class ShapeletEventDetector(ParamsMixin):
         minima_window: float = 0.5,
         tie_density: str = "positive",
         n_jobs: int | None = None,
+        max_subset_size: int | None = None,
     ) -> None:
         self.sl_max = sl_max
         self.n_lengths = n_lengths
@@ -140,6 +145,7 @@ class ShapeletEventDetector(ParamsMixin):
         self.minima_window = minima_window
         self.tie_density = tie_density
         self.n_jobs = n_jobs
+        self.max_subset_size = max_subset_size
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
@@ -201,6 +207,7 @@ class ShapeletEventDetector(ParamsMixin):
             pruning=self.pruning,
             euclid=self.metric == "euclidean",
             dens_neg=self.tie_density == "negative",
+            max_subset_size=self.max_subset_size,
         )
         n_tasks = joblib_tasks()
         with numba_threads(self.n_jobs):

@@ -65,7 +65,7 @@ def model_to_dict(det: Any) -> dict[str, Any]:
         "format": FORMAT,
         "schema_version": MODEL_SCHEMA_VERSION,
         "library_version": __version__,
-        "params": {p.key: getattr(det, p.name) for p in PARAMS},
+        "params": {p.key: getattr(det, p.name) for p in PARAMS if p.written(getattr(det, p.name))},
         "sigma_min": float(det.sigma_min_),
         "n_dims": int(det.n_dims_),
         "rate": det.rate_,
