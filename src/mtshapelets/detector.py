@@ -15,8 +15,9 @@ from typing import Any
 import numpy as np
 
 from mtshapelets import model_io
-from mtshapelets._bank import SeriesBank, check_metric, check_sigma_min
+from mtshapelets._bank import SeriesBank, check_sigma_min
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
+from mtshapelets._params import validate_params
 from mtshapelets._search import (
     SearchParams,
     candidate_lengths,
@@ -26,10 +27,9 @@ from mtshapelets._search import (
     search,
     search_tasks,
 )
-from mtshapelets._validation import TrainingData, check_int, check_series, refuse_ndarray_3d
-from mtshapelets.candidates import PRUNING
+from mtshapelets._validation import TrainingData, check_series, refuse_ndarray_3d
 from mtshapelets.dataset import Dataset
-from mtshapelets.detection import detect_shapelet, minima_order
+from mtshapelets.detection import detect_shapelet
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event
 from mtshapelets.streaming import StreamingDetector
@@ -73,6 +73,10 @@ class ShapeletEventDetector(ParamsMixin):
     n_jobs : int or None, default None
         Threads for the kernels (``None``/``-1``: all).  Results do not depend
         on it.
+    max_subset_size : int or None, default None
+        Search only dimension subsets of at most this many dimensions.
+        ``None``: every non-empty subset, refused above 12 dimensions (the
+        count grows as ``2^D``).
 
     Attributes
     ----------
@@ -118,6 +122,7 @@ class ShapeletEventDetector(ParamsMixin):
 
     def __init__(
         self,
+        *,
         sl_max: int = 50,
         n_lengths: int = 3,
         d_max: float = 0.5,
@@ -128,6 +133,7 @@ class ShapeletEventDetector(ParamsMixin):
         minima_window: float = 0.5,
         tie_density: str = "positive",
         n_jobs: int | None = None,
+        max_subset_size: int | None = None,
     ) -> None:
         self.sl_max = sl_max
         self.n_lengths = n_lengths
@@ -139,37 +145,11 @@ class ShapeletEventDetector(ParamsMixin):
         self.minima_window = minima_window
         self.tie_density = tie_density
         self.n_jobs = n_jobs
+        self.max_subset_size = max_subset_size
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
-        check_int("sl_max", self.sl_max, 1)
-        check_int("n_lengths", self.n_lengths, 1)
-        check_int("w_ext", self.w_ext, 1)
-        try:
-            d_max = float(self.d_max)
-        except (TypeError, ValueError):
-            d_max = float("nan")
-        if not np.isfinite(d_max) or d_max < 0:
-            raise ValueError(f"d_max must be a finite number >= 0, got {self.d_max!r}")
-        if self.sigma_min is not None:
-            check_sigma_min(self.sigma_min)
-        if self.pruning not in PRUNING:
-            raise ValueError(f"pruning must be one of {tuple(PRUNING)}, got {self.pruning!r}")
-        check_metric(self.metric)
-        try:
-            minima_order(1, float(self.minima_window))
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"minima_window must be a positive number, got {self.minima_window!r}"
-            ) from None
-        if self.tie_density not in ("positive", "negative"):
-            raise ValueError(
-                f"tie_density must be 'positive' or 'negative', got {self.tie_density!r}"
-            )
-        if self.n_jobs is not None and (
-            isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, int) or self.n_jobs == 0
-        ):
-            raise ValueError(f"n_jobs must be None or a non-zero integer, got {self.n_jobs!r}")
+        validate_params(self.get_params())
 
     def _check_fitted(self) -> None:
         check_is_fitted(self, "shapelets_")
@@ -227,6 +207,7 @@ class ShapeletEventDetector(ParamsMixin):
             pruning=self.pruning,
             euclid=self.metric == "euclidean",
             dens_neg=self.tie_density == "negative",
+            max_subset_size=self.max_subset_size,
         )
         n_tasks = joblib_tasks()
         with numba_threads(self.n_jobs):
