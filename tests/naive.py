@@ -4,9 +4,19 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from scipy.signal import argrelextrema, argrelmin
 from scipy.stats import gaussian_kde
+
+#: True in the second pass of ``make test`` (``NUMBA_DISABLE_JIT=1``): the
+#: kernels then run as plain Python, so the twin tests use fewer random rounds.
+NO_JIT: bool = bool(numba.config.DISABLE_JIT)
+
+
+def rounds(n: int) -> int:
+    """Random rounds of a twin test: ``n`` compiled, one without JIT."""
+    return 1 if NO_JIT else n
 
 
 def znorm(w, sigma_min):

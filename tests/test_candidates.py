@@ -10,6 +10,7 @@ from mtshapelets._bank import SeriesBank
 from mtshapelets.candidates import bank_extrema, class_candidates, extrema_indices, leader_cluster
 
 
+@pytest.mark.twin
 def test_extrema_match_scipy_twin(rng):
     for _ in range(20):
         x = random_series(rng, int(rng.integers(2, 300)), 1)[:, 0]
@@ -17,6 +18,7 @@ def test_extrema_match_scipy_twin(rng):
         assert extrema_indices(x, w).tolist() == naive.extrema(x, w)
 
 
+@pytest.mark.twin
 def test_bank_extrema_match_scipy_twin_per_series_and_dimension(rng):
     # the parallel CSR builder: many series of every length from 1 on, three
     # dimensions, flat stretches (ties are never extrema), and a view of the
@@ -35,12 +37,14 @@ def test_bank_extrema_match_scipy_twin_per_series_and_dimension(rng):
                     assert got == naive.extrema(series[e][:, x], w), (e, x, w)
 
 
+@pytest.mark.twin
 def test_extrema_of_known_signal():
     x = np.zeros(40)
     x[20] = 5.0  # a spike: max of x at 20; diff max at 20 (rise), diff min at 21 (fall)
     assert extrema_indices(x, 5).tolist() == [20, 21]
 
 
+@pytest.mark.twin
 def test_clustering_finds_constructed_clusters(rng):
     tt = np.linspace(0, 2 * np.pi, 20)
     base = [np.sin(tt), -np.sin(tt), np.cos(2 * tt)]
@@ -58,6 +62,7 @@ def test_clustering_finds_constructed_clusters(rng):
     assert kept.tolist() == naive.leader_cluster(list(cands), 0.5, 0.1)
 
 
+@pytest.mark.twin
 def test_clustering_keeps_the_1nn_of_the_mean_not_the_leader():
     # members: a shape with a bump of -0.6, 0 and +0.6 on it; the leader is the
     # first (an edge) one, the 1-NN of the mean is the bump-free middle one.
@@ -72,6 +77,7 @@ def test_clustering_keeps_the_1nn_of_the_mean_not_the_leader():
     assert kept.tolist() == [1]
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
 def test_clustering_matches_naive_on_random(rng, metric):
     for _ in range(5):
@@ -84,12 +90,13 @@ def test_clustering_matches_naive_on_random(rng, metric):
         )
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
 def test_clustering_matches_naive_on_tight_clusters_with_duplicates(rng, metric):
     # many rounds, most candidates already out of the pool when later centres
     # look for their 1-NN (the triangle-inequality skip), exact duplicates
     # (ties: lowest index) and flat windows (std below sigma_min)
-    for _ in range(3):
+    for _ in range(naive.rounds(3)):
         k, length = int(rng.integers(1, 4)), int(rng.integers(3, 15))
         shapes = rng.normal(size=(8, k, length)).cumsum(axis=2)
         shapes[0] = 0.01 * rng.normal(size=(k, length))  # flat
@@ -147,6 +154,7 @@ def test_clustered_candidates_are_members(rng):
     assert pruned.starts.tolist() == full.starts[expected].tolist()
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
 def test_window_distance_read_from_the_bank_matches_the_gathered_window(rng, metric):
     # the clustering never materialises a candidate: it z-normalises each cell

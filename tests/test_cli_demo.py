@@ -7,8 +7,6 @@ import subprocess
 
 import pytest
 
-pytest.importorskip("matplotlib")
-
 import mtshapelets.simulation as simulation
 from mtshapelets.cli import cmd_demo
 from mtshapelets.cli.main import main

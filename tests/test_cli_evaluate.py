@@ -12,6 +12,7 @@ from mtshapelets.cli import cmd_evaluate
 from mtshapelets.cli._params import add_learning_arguments, learning_params
 from mtshapelets.cli.main import build_parser, main
 from mtshapelets.dataset import Dataset
+from mtshapelets.detector import ShapeletEventDetector
 from test_evaluation import JSON_CLASS_KEYS, MarkerDetector, episode, random_dataset
 
 
@@ -222,13 +223,12 @@ def test_learning_params_only_returns_given_options():
 
 
 # --------------------------------------------------------------------------
-# with the real loader and detector (once they exist)
+# with the real loader and detector
 # --------------------------------------------------------------------------
 
 
 def test_help_defaults_match_the_detector():
-    detector = pytest.importorskip("mtshapelets.detector")
-    sig = inspect.signature(detector.ShapeletEventDetector.__init__).parameters
+    sig = inspect.signature(ShapeletEventDetector.__init__).parameters
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command").choices["evaluate"]
     helps = {a.dest: a.help for a in sub._actions}
@@ -250,8 +250,6 @@ def _write_db_csv(path, series, labels, events, rate=25.0):
 
 
 def test_evaluate_end_to_end_with_the_real_detector(tmp_path, capsys):
-    pytest.importorskip("mtshapelets.detector")
-    pytest.importorskip("mtshapelets.io.dbcsv")
     from toydata import toy_dataset
 
     series, labels, events = toy_dataset(seed=3, n=24)
@@ -273,7 +271,6 @@ def test_evaluate_end_to_end_with_the_real_detector(tmp_path, capsys):
 
 
 def test_missing_data_file_is_a_one_line_error(tmp_path, capsys):
-    pytest.importorskip("mtshapelets.io.dbcsv")
     code, out, err = run_cli(["evaluate", str(tmp_path / "nope.csv")], capsys)
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and "nope.csv" in err

@@ -10,22 +10,26 @@ import naive
 from conftest import random_series
 
 
+@pytest.mark.twin
 def test_znorm_divides_when_std_reaches_sigma_min():
     w = np.array([1.0, 2.0, 3.0])
     sd = math.sqrt(2 / 3)
     np.testing.assert_allclose(mts.znorm(w, sigma_min=sd), [-1 / sd, 0, 1 / sd])
 
 
+@pytest.mark.twin
 def test_znorm_only_centres_below_sigma_min():
     w = np.array([1.0, 2.0, 3.0])
     sd = math.sqrt(2 / 3)
     np.testing.assert_allclose(mts.znorm(w, sigma_min=sd + 1e-9), [-1, 0, 1])
 
 
+@pytest.mark.twin
 def test_znorm_constant_window_is_zero():
     np.testing.assert_array_equal(mts.znorm(np.full(7, 4.2), sigma_min=0.0), np.zeros(7))
 
 
+@pytest.mark.twin
 def test_bmd_tiny_known_pair():
     # shapelet [0, 2] -> z = [-1, 1]; series windows: [1,1] flat -> z=[0,0]; [1,3] -> [-1,1]
     s = np.array([[0.0], [2.0]])
@@ -39,6 +43,7 @@ def test_bmd_tiny_known_pair():
     )
 
 
+@pytest.mark.twin
 def test_bmd_two_dims_averages_over_cells():
     s = np.array([[0.0, 0.0], [2.0, 2.0]])
     t = np.array([[0.0, 5.0], [2.0, 5.0]])  # dim 0 matches, dim 1 flat
@@ -46,6 +51,7 @@ def test_bmd_two_dims_averages_over_cells():
     assert mts.bmd(s, t, dims=(0, 1), sigma_min=0.1) == pytest.approx(0.5)
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
 @pytest.mark.parametrize("d", [1, 2, 3, 6])
 def test_distance_profile_matches_naive(rng, d, metric):
@@ -75,6 +81,7 @@ def test_shorter_series_raises(rng):
         mts.distance_profile(np.zeros((5, 1)), np.zeros((4, 1)), dims=(0,), sigma_min=0.1)
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
 def test_bmd_matrix_matches_naive(rng, metric):
     for d in (1, 3, 6):
@@ -100,6 +107,7 @@ def test_bmd_matrix_short_series_is_inf(rng):
     assert np.isinf(m[:, 0]).all() and np.isfinite(m[:, 1]).all()
 
 
+@pytest.mark.twin
 def test_bmd_equals_min_profile(rng):
     t = random_series(rng, 50, 3)
     s = random_series(rng, 10, 2)
@@ -150,6 +158,7 @@ def test_results_do_not_depend_on_threads(rng):
     np.testing.assert_array_equal(one, many)
 
 
+@pytest.mark.twin
 def test_window_statistics_are_bit_for_bit_one_window_at_a_time(rng):
     # the tiled kernel sums windows side by side; each window's sums must still
     # run in sample order (the streaming kernel repeats that arithmetic), so the
@@ -168,6 +177,7 @@ def test_window_statistics_are_bit_for_bit_one_window_at_a_time(rng):
     assert empty[0].shape == (0,) and empty[1].shape == (0,)
 
 
+@pytest.mark.twin
 def test_balanced_groups_partition_the_series_evenly(rng):
     from mtshapelets._kernels.distance import balanced_groups
 

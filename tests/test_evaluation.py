@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from mtshapelets.dataset import Dataset, Episode
+from mtshapelets.detector import ShapeletEventDetector
 from mtshapelets.errors import DataError
 from mtshapelets.evaluation import (
     ClassMetrics,
@@ -706,12 +707,11 @@ def test_format_table_rejects_ragged_rows():
 
 
 # --------------------------------------------------------------------------
-# with the real detector (only once mtshapelets.detector exists)
+# with the real detector
 # --------------------------------------------------------------------------
 
 
 def test_cross_validate_with_the_real_detector():
-    detector = pytest.importorskip("mtshapelets.detector")
     from toydata import toy_dataset
 
     series, labels, events = toy_dataset(seed=3)
@@ -728,7 +728,7 @@ def test_cross_validate_with_the_real_detector():
         folds=2,
         seed=0,
         progress=progress.append,
-        detector_factory=detector.ShapeletEventDetector,
+        detector_factory=ShapeletEventDetector,
     )
     doc = json.loads(json.dumps(cv.to_json_dict(), allow_nan=False))
     assert doc["params"]["sl_max"] == 20 and "n_jobs" not in doc["params"]

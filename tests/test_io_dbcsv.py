@@ -417,8 +417,7 @@ def test_save_refuses_what_load_would_refuse(tmp_path):
 
 
 def test_simulated_data_round_trips(tmp_path):
-    simulate = pytest.importorskip("mtshapelets.simulation").simulate_wiping
-    ds = simulate(n_episodes=12, seed=3)
+    ds = mtshapelets.simulate_wiping(n_episodes=12, seed=3)
     save_db_csv(ds, tmp_path / "sim.csv")
     assert load_db_csv(tmp_path / "sim.csv") == ds
 

@@ -6,10 +6,6 @@ import sys
 import numpy as np
 import pytest
 
-from toydata import toy_dataset
-
-pytest.importorskip("matplotlib")
-
 from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.detector import ShapeletEventDetector
 from mtshapelets.plotting import (
@@ -22,6 +18,7 @@ from mtshapelets.plotting import (
     threshold_curves,
 )
 from mtshapelets.threshold import train_threshold
+from toydata import toy_dataset
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 PARAMS = {"sl_max": 20, "n_lengths": 2, "w_ext": 5}

@@ -10,10 +10,6 @@ import subprocess
 import numpy as np
 import pytest
 
-from toydata import toy_dataset
-
-pytest.importorskip("matplotlib")
-
 from mtshapelets.cli.main import main
 from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.detector import ShapeletEventDetector
@@ -26,6 +22,7 @@ from mtshapelets.report import (
     format_pruning_table,
     pruning_comparison,
 )
+from toydata import toy_dataset
 
 PARAMS = {"sl_max": 20, "n_lengths": 2, "w_ext": 5}
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -570,6 +570,7 @@ def integrate_naive(p_cmd, v_cmd, P, h_grid, tex, screws, dt):
     return force, acc, diag, np.array(release)
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("seed", [0, 1])
 def test_physics_kernel_matches_naive_twin(seed):
     rng = np.random.default_rng(seed)
@@ -613,7 +614,6 @@ def test_physics_kernel_matches_naive_twin(seed):
 
 
 def test_gallery_writes_a_png(tmp_path):
-    pytest.importorskip("matplotlib")
     from mtshapelets.plotting._episodes import plot_episode_gallery
 
     ds = simulate_wiping(8, seed=0, mix={"screw_1": 1, "slide_left_split": 1, "free": 1})
@@ -625,7 +625,6 @@ def test_gallery_writes_a_png(tmp_path):
 
 
 def test_gallery_via_cli(tmp_path):
-    pytest.importorskip("matplotlib")
     png = tmp_path / "g.png"
     assert main(["simulate", str(tmp_path / "d.csv"), "--episodes", "6", "--gallery",
                  str(png), "-q"]) == 0  # fmt: skip

@@ -103,11 +103,12 @@ def naive_detect(shapelet, series, sigma_min, metric, minima_window):
 # ------------------------------------------------------------ equivalence
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("n_dims", [1, 3, 6])
 @pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
 @pytest.mark.parametrize("minima_window", [0.5, 1.0, 0.1])
 def test_equals_offline_sample_by_sample_and_blocks(rng, n_dims, metric, minima_window):
-    for _ in range(3):
+    for _ in range(naive.rounds(3)):
         n = int(rng.integers(80, 400))
         series = random_series(rng, n, n_dims)
         sigma_min = float(rng.choice([0.0, 0.3, 2.0]))
@@ -132,6 +133,7 @@ def test_distances_bit_identical_and_events_exist(rng):
     )
 
 
+@pytest.mark.twin
 def test_independent_twin_scipy_argrelmin(rng):
     for metric in ("manhattan", "euclidean"):
         series = random_series(rng, 150, 3)
@@ -194,6 +196,7 @@ def test_series_shorter_than_shapelets(rng):
     assert stream.finish() == []  # finishing an empty stream is harmless
 
 
+@pytest.mark.twin
 def test_flat_stretches_and_exact_ties():
     # periodic signal: identical windows give bit-identical profile values (ties),
     # which a strict minimum must reject exactly as offline does
@@ -215,6 +218,7 @@ def test_flat_stretches_and_exact_ties():
     assert any(e.label == "bump" for e in offline(shps, series, 0.05))
 
 
+@pytest.mark.twin
 def test_offset_zero_and_last_offset_never_reported():
     # the best match is the very first window (and, reversed, the very last)
     s = Shapelet("edge", np.array([[0.0], [5.0], [0.0], [1.0]]), (0,), 10.0, 1.0, 0.0)

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from dask.distributed import LocalCluster
 
 from mtshapelets.cli.main import main
 from mtshapelets.dataset import Dataset, Episode
@@ -128,7 +129,6 @@ def test_loky_workers_give_the_same_numbers_as_running_here(ds):
 
 
 def test_dask_local_cluster_gives_results_identical_to_the_default_backend(ds):
-    pytest.importorskip("dask.distributed")
     grid = {"d_max": [0.3, 0.6]}
     lines = []
     default = sweep(ds, grid, base_params=BASE, folds=2)
@@ -143,8 +143,7 @@ def test_dask_local_cluster_gives_results_identical_to_the_default_backend(ds):
 
 
 def test_dask_with_a_scheduler_address_uses_that_cluster(ds):
-    distributed = pytest.importorskip("dask.distributed")
-    with distributed.LocalCluster(
+    with LocalCluster(
         n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:
         remote = sweep(

@@ -33,6 +33,7 @@ def test_negative_density_option():
     assert t.density == pytest.approx(gaussian_kde(np.array(d[4:]))(t.delta)[0], rel=1e-9)
 
 
+@pytest.mark.twin
 def test_information_gain_by_hand():
     # 2 pos + 2 neg, split puts (pos, pos, neg) left: H = 1 - 3/4 * H(2/3)
     h23 = -(2 / 3 * math.log2(2 / 3) + 1 / 3 * math.log2(1 / 3))
@@ -42,6 +43,7 @@ def test_information_gain_by_hand():
     assert information_gain([0.1, 0.2], [1, 1], 0.15) == 0.0
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("seed", range(25))
 def test_matches_brute_force_on_overlapping_data(seed):
     rng = np.random.default_rng(seed)
@@ -104,6 +106,7 @@ def test_bad_input():
         train_threshold([0.1, np.nan], [1, 0])
 
 
+@pytest.mark.twin
 def test_windowed_log_kde_matches_scipy_far_and_near():
     from scipy.stats import gaussian_kde
 
@@ -120,6 +123,7 @@ def test_windowed_log_kde_matches_scipy_far_and_near():
                 assert log_kde(x, data, h) == pytest.approx(ref.logpdf(x)[0], rel=1e-9)
 
 
+@pytest.mark.twin
 def test_gain_upper_bound_bounds_every_completion():
     """The optimistic gain is >= the best split gain of any completed data set."""
     from mtshapelets._kernels.threshold import gain_upper_bound
@@ -138,6 +142,7 @@ def test_gain_upper_bound_bounds_every_completion():
             assert ub == pytest.approx(full, abs=1e-12)  # nothing unknown: exact
 
 
+@pytest.mark.twin
 def test_gain_upper_bounds_owned_uses_each_rows_class():
     from mtshapelets._kernels.threshold import gain_upper_bound, gain_upper_bounds_owned
 
@@ -161,6 +166,7 @@ def test_gain_upper_bounds_owned_uses_each_rows_class():
             assert early[i] == got[i]  # below the stop: the exact bound
 
 
+@pytest.mark.twin
 def test_gain_upper_bound_equals_every_split_and_corner():
     """Skipping splits inside a run of one label loses nothing (the gain is convex).
 

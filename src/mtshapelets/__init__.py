@@ -10,9 +10,14 @@ optional parts (plotting, ROS bags) cost nothing until used.
 
 Examples
 --------
+Learn from 20 simulated wiping episodes, then find the events of the first:
+
 >>> import mtshapelets as mts
->>> ds = mts.simulate_wiping(n_episodes=40, seed=0)  # doctest: +SKIP
->>> det = mts.ShapeletEventDetector().fit(ds.series, ds.labels)  # doctest: +SKIP
+>>> ds = mts.simulate_wiping(n_episodes=20, seed=0)
+>>> det = mts.ShapeletEventDetector().fit(ds.series, ds.labels)
+>>> found = {event.label for event in det.detect(ds.series[0])}
+>>> found == set(ds.labels[0])
+True
 """
 
 from __future__ import annotations

@@ -234,8 +234,9 @@ def to_motion_frame(
     wiping along world y, pressed onto the table (the table pushes up):
 
     >>> import numpy as np
-    >>> R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]).T
-    >>> f_sensor = np.array([[-1.0, 0.0, 5.0]])   # friction along -x_s, table along -z_s
+    >>> x_s, y_s, z_s = [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]  # in world
+    >>> R = np.column_stack([x_s, y_s, z_s])   # sensor-to-world, determinant +1
+    >>> f_sensor = np.array([[-1.0, 0.0, -5.0]])   # friction along -x_s, table along -z_s
     >>> to_motion_frame(f_sensor, R, wipe_direction=[0.0, 1.0, 0.0]).round(6) + 0.0
     array([[-1.,  0., -5.]])
     """
@@ -458,7 +459,13 @@ def resample(series: object, rate_in: float, rate_out: float) -> np.ndarray:
     >>> y = resample(x, 1000.0, 25.0)
     >>> y.shape
     (50,)
-    >>> bool(np.abs(y - np.sin(2 * np.pi * 2.0 * np.arange(50) / 25.0)).max() < 0.01)
+
+    Away from the first and last three samples (where the edge extension, a
+    line fitted to the first samples, is bent by the 40 Hz tone) the result
+    is the 2 Hz wave alone:
+
+    >>> err = np.abs(y - np.sin(2 * np.pi * 2.0 * np.arange(50) / 25.0))
+    >>> bool(err[3:-3].max() < 0.01)
     True
     """
     r_in = _check_rate(rate_in, "rate_in")

@@ -164,6 +164,9 @@ def wrench_topic(path: str | os.PathLike[str]) -> str:
 
     Examples
     --------
+    Not run here, as it needs a recorded bag (tests/test_io_bags.py writes
+    small ones):
+
     >>> wrench_topic("recording.mcap")  # doctest: +SKIP
     '/ft_sensor/wrench'
     """
@@ -202,6 +205,9 @@ def read_wrench_bag(path: str | os.PathLike[str], topic: str | None = None) -> W
 
     Examples
     --------
+    Not run here, as it needs a recorded bag (tests/test_io_bags.py writes
+    small ones):
+
     >>> rec = read_wrench_bag("recording.mcap", "/ft")  # doctest: +SKIP
     >>> rec.forces.shape  # doctest: +SKIP
     (12000, 3)
