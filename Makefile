@@ -15,8 +15,16 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/mtshapelets demo --out demo-output
 
+# Three passes, fastest first: ruff (C901 / PLR0913 limits in pyproject.toml),
+# the suite with every docstring example in src/, then the kernel-versus-twin
+# tests again as plain Python (NUMBA_DISABLE_JIT=1: numba checks no bounds,
+# Python does).
+LINT_PATHS := src tests benchmarks scripts
+
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(VENV)/bin/ruff check $(LINT_PATHS)
+	$(PY) -m pytest -q --doctest-modules src tests
+	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -p no:cacheprovider -m twin tests
 
 bench: $(STAMP)
 	$(PY) -m benchmarks.run
@@ -25,7 +33,7 @@ bench-full: $(STAMP)
 	$(PY) -m benchmarks.run --full
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff check $(LINT_PATHS)
 
 clean:
 	rm -rf $(VENV) demo-output .pytest_cache
