@@ -82,7 +82,7 @@ def row_case(
     quick: bool = False,
 ) -> dict[str, Any]:
     """Child target: warm up, then one train-fraction evaluation with ``pruning``."""
-    from mtshapelets.evaluation import cross_validate, train_test_split
+    from mtshapelets.evaluation import FoldRunner, cross_validate, train_test_split
 
     ds = DataRef(**data).load()
     params = {**learning_params(quick), "pruning": pruning}
@@ -92,7 +92,7 @@ def row_case(
     rec = _Recorder()
     cv = cross_validate(
         ds, params, train_fraction=train_fraction, seed=seed,
-        min_class_episodes=min_class_episodes, detector_factory=rec,
+        min_class_episodes=min_class_episodes, runner=FoldRunner(detector_factory=rec),
     )
     det = rec.built[0]
     fold = cv.folds[0]

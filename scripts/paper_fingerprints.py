@@ -68,10 +68,10 @@ def _recording_factory(params_extra: dict[str, Any], sink: list[str]):
 
 
 def _cv(dataset, params, sink, extra, **split):
-    from mtshapelets.evaluation import cross_validate
+    from mtshapelets.evaluation import FoldRunner, cross_validate
 
     factory = _recording_factory(extra, sink)
-    return cross_validate(dataset, params, detector_factory=factory, **split)
+    return cross_validate(dataset, params, runner=FoldRunner(detector_factory=factory), **split)
 
 
 def fingerprints(extra: dict[str, Any] | None = None) -> dict[str, Any]:

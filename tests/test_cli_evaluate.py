@@ -163,14 +163,14 @@ def test_run_prints_table_progress_and_writes_json(tmp_path, capsys, fake):
     for entry in doc["classes"].values():
         assert set(entry) == JSON_CLASS_KEYS
     # the same numbers as the library gives
-    from mtshapelets.evaluation import cross_validate
+    from mtshapelets.evaluation import FoldRunner, cross_validate
 
     lib = cross_validate(
         random_dataset(15, seed=11, rate=50.0),
         {"sl_max": 40, "pruning": "cluster"},
         folds=3,
         seed=5,
-        detector_factory=FakeDetector,
+        runner=FoldRunner(detector_factory=FakeDetector),
     ).to_json_dict()
     assert doc["classes"] == lib["classes"] and doc["average"] == lib["average"]
 

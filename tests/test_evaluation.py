@@ -15,6 +15,7 @@ from mtshapelets.evaluation import (
     ClassMetrics,
     CrossValidationResult,
     EvaluationResult,
+    FoldRunner,
     average_metrics,
     cross_validate,
     evaluate_detections,
@@ -474,7 +475,11 @@ def _without_timing(cv: CrossValidationResult) -> dict:
 def test_cross_validate_sums_the_folds():
     ds = random_dataset(30, seed=4)
     cv = cross_validate(
-        ds, {"lengths": {"a": 16, "b": 20}}, folds=5, seed=1, detector_factory=MarkerDetector
+        ds,
+        {"lengths": {"a": 16, "b": 20}},
+        folds=5,
+        seed=1,
+        runner=FoldRunner(detector_factory=MarkerDetector),
     )
     assert len(cv.folds) == 5 and len(cv.fit_seconds) == 5
     assert all(s >= 0 for s in cv.fit_seconds)
@@ -509,7 +514,11 @@ def test_json_schema_is_exactly_spec_5_1():
     ds = random_dataset(24, seed=5)
     ds = Dataset([*ds, episode(80, {"c": [40]}, {"c": [40]})])  # "c" in one test episode only
     cv = cross_validate(
-        ds, {"sigma_min": 0.3, "n_jobs": 2}, folds=4, seed=0, detector_factory=MarkerDetector
+        ds,
+        {"sigma_min": 0.3, "n_jobs": 2},
+        folds=4,
+        seed=0,
+        runner=FoldRunner(detector_factory=MarkerDetector),
     )
     doc = json.loads(json.dumps(cv.to_json_dict(), allow_nan=False))
     assert list(doc) == [
@@ -551,7 +560,9 @@ def test_json_schema_is_exactly_spec_5_1():
 
 def test_train_fraction_split_in_json():
     ds = random_dataset(20, seed=6)
-    cv = cross_validate(ds, train_fraction=0.5, seed=3, detector_factory=MarkerDetector)
+    cv = cross_validate(
+        ds, train_fraction=0.5, seed=3, runner=FoldRunner(detector_factory=MarkerDetector)
+    )
     doc = cv.to_json_dict()
     assert doc["split"] == {"train_fraction": 0.5, "seed": 3}
     assert len(doc["fit_seconds"]) == 1
@@ -561,16 +572,19 @@ def test_train_fraction_split_in_json():
 
 def test_results_identical_for_n_jobs_1_and_2():
     ds = random_dataset(16, seed=7)
-    kw = {"folds": 4, "seed": 2, "detector_factory": MarkerDetector}
-    one = cross_validate(ds, {"lengths": {"a": 12}}, n_jobs=1, **kw)
-    two = cross_validate(ds, {"lengths": {"a": 12}}, n_jobs=2, **kw)
+    kw = {"folds": 4, "seed": 2}
+    one = cross_validate(ds, {"lengths": {"a": 12}}, runner=FoldRunner(MarkerDetector, 1), **kw)
+    two = cross_validate(ds, {"lengths": {"a": 12}}, runner=FoldRunner(MarkerDetector, 2), **kw)
     assert _without_timing(one) == _without_timing(two)
 
 
 def test_progress_is_called_once_per_fold_and_nothing_is_printed(capsys):
     lines = []
     cross_validate(
-        random_dataset(12, seed=8), folds=3, progress=lines.append, detector_factory=MarkerDetector
+        random_dataset(12, seed=8),
+        folds=3,
+        progress=lines.append,
+        runner=FoldRunner(detector_factory=MarkerDetector),
     )
     assert [ln.split(":")[0] for ln in lines] == ["fold 1/3", "fold 2/3", "fold 3/3"]
     assert capsys.readouterr() == ("", "")
@@ -579,23 +593,28 @@ def test_progress_is_called_once_per_fold_and_nothing_is_printed(capsys):
 def test_fit_errors_name_the_fold():
     with pytest.raises(ValueError, match=r"^fold 1/3: no episodes without events"):
         cross_validate(
-            random_dataset(12, seed=8), {"fail": True}, folds=3, detector_factory=MarkerDetector
+            random_dataset(12, seed=8),
+            {"fail": True},
+            folds=3,
+            runner=FoldRunner(detector_factory=MarkerDetector),
         )
 
 
 def test_cross_validate_argument_errors():
     ds = random_dataset(12, seed=8)
     with pytest.raises(ValueError, match="not both"):
-        cross_validate(ds, folds=3, train_fraction=0.5, detector_factory=MarkerDetector)
+        cross_validate(
+            ds, folds=3, train_fraction=0.5, runner=FoldRunner(detector_factory=MarkerDetector)
+        )
     with pytest.raises(ValueError, match="n_jobs"):
-        cross_validate(ds, folds=3, n_jobs=0, detector_factory=MarkerDetector)
+        cross_validate(ds, folds=3, runner=FoldRunner(detector_factory=MarkerDetector, n_jobs=0))
     with pytest.raises(ValueError, match="at most 12 folds"):
-        cross_validate(ds, folds=13, detector_factory=MarkerDetector)
+        cross_validate(ds, folds=13, runner=FoldRunner(detector_factory=MarkerDetector))
     with pytest.raises(DataError, match="no event times"):
         cross_validate(
             Dataset([episode(50, labels={"a"}) for _ in range(4)]),
             folds=3,
-            detector_factory=MarkerDetector,
+            runner=FoldRunner(detector_factory=MarkerDetector),
         )
 
 
@@ -603,13 +622,15 @@ def test_folds_whose_test_part_cannot_be_scored_do_not_fail():
     # leave-one-out: one fold tests only the episode labelled "a" without times
     eps = [episode(60, {"a": [30]}, {"a": [31]}), episode(60, {}, {"a": [10]}, labels={"a"})]
     ds = Dataset(eps + [episode(60) for _ in range(4)])
-    cv = cross_validate(ds, folds=6, detector_factory=MarkerDetector)
+    cv = cross_validate(ds, folds=6, runner=FoldRunner(detector_factory=MarkerDetector))
     a = cv.classes["a"]
     assert (a.tp, a.fp, a.fn, a.unscored) == (1, 0, 0, 1)
 
 
 def test_default_is_ten_folds():
-    cv = cross_validate(random_dataset(20, seed=9), detector_factory=MarkerDetector)
+    cv = cross_validate(
+        random_dataset(20, seed=9), runner=FoldRunner(detector_factory=MarkerDetector)
+    )
     assert cv.split == {"folds": 10, "seed": 0} and len(cv.folds) == 10
 
 
@@ -654,7 +675,7 @@ def test_table_markdown_layout():
 
 def test_result_tables_use_the_summed_counts():
     ds = random_dataset(12, seed=10)
-    cv = cross_validate(ds, folds=3, detector_factory=MarkerDetector)
+    cv = cross_validate(ds, folds=3, runner=FoldRunner(detector_factory=MarkerDetector))
     text = cv.table()
     assert text.splitlines()[0].startswith("label")
     assert "3-fold cross-validation (seed 0)" in text.splitlines()[-1]
@@ -728,7 +749,7 @@ def test_cross_validate_with_the_real_detector():
         folds=2,
         seed=0,
         progress=progress.append,
-        detector_factory=ShapeletEventDetector,
+        runner=FoldRunner(detector_factory=ShapeletEventDetector),
     )
     doc = json.loads(json.dumps(cv.to_json_dict(), allow_nan=False))
     assert doc["params"]["sl_max"] == 20 and "n_jobs" not in doc["params"]

@@ -50,6 +50,7 @@ _LAZY: dict[str, str] = {
     "save_db_csv": "mtshapelets.io.dbcsv",
     "read_wrench_bag": "mtshapelets.io.bags",
     "cross_validate": "mtshapelets.evaluation",
+    "FoldRunner": "mtshapelets.evaluation",
     "evaluate_detector": "mtshapelets.evaluation",
     "match_events": "mtshapelets.evaluation",
     "simulate_wiping": "mtshapelets.simulation",

@@ -90,7 +90,7 @@ def _progress(line: str) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``evaluate``; return the exit status."""
     from mtshapelets._atomic import atomic_open
-    from mtshapelets.evaluation import cross_validate
+    from mtshapelets.evaluation import FoldRunner, cross_validate
 
     if args.json is not None:
         check_output_path(args.json)  # fail before the long run, not after it
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         min_class_episodes=args.min_class_episodes,
         progress=progress,
-        detector_factory=_detector_factory(),
+        runner=FoldRunner(detector_factory=_detector_factory()),
     )
     sys.stdout.write(result.table(fmt=args.format) + "\n")
     sys.stdout.flush()

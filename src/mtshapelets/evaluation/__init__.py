@@ -18,7 +18,12 @@ Examples
 1
 """
 
-from mtshapelets.evaluation.crossval import CrossValidationResult, FoldResult, cross_validate
+from mtshapelets.evaluation.crossval import (
+    CrossValidationResult,
+    FoldResult,
+    FoldRunner,
+    cross_validate,
+)
 from mtshapelets.evaluation.matching import MatchResult, match_events
 from mtshapelets.evaluation.metrics import (
     ClassMetrics,
@@ -36,6 +41,7 @@ __all__ = [
     "CrossValidationResult",
     "EvaluationResult",
     "FoldResult",
+    "FoldRunner",
     "MatchResult",
     "average_metrics",
     "check_event_times",

@@ -25,7 +25,7 @@ from mtshapelets.evaluation.metrics import (
 )
 from mtshapelets.evaluation.splits import kfold_indices, train_test_indices
 
-__all__ = ["CrossValidationResult", "FoldResult", "cross_validate"]
+__all__ = ["CrossValidationResult", "FoldResult", "FoldRunner", "cross_validate"]
 
 #: detector parameters that change how fast, not what, a model learns
 _EXECUTION_PARAMS = frozenset({"n_jobs"})
@@ -212,6 +212,44 @@ def _run_fold(
     return fold, used
 
 
+@dataclass(frozen=True)
+class FoldRunner:
+    """How :func:`cross_validate` fits its folds: which detector, in how many processes.
+
+    Attributes
+    ----------
+    detector_factory : callable, optional
+        Builds a detector from ``**params``; default
+        :class:`~mtshapelets.ShapeletEventDetector`.  Must be picklable for
+        ``n_jobs > 1``.
+    n_jobs : int, optional
+        Folds run in parallel in this many worker processes (joblib, ``-1``:
+        one per core); ``None`` or 1 runs them here, one after another.
+        Results are the same for any value; only ``fit_seconds`` reflect the
+        load.
+
+    Raises
+    ------
+    ValueError
+        If ``n_jobs`` is not None, -1 or a positive integer.
+
+    Examples
+    --------
+    >>> FoldRunner(n_jobs=2).n_jobs
+    2
+    """
+
+    detector_factory: Callable[..., Any] | None = None
+    n_jobs: int | None = None
+
+    def __post_init__(self) -> None:
+        n_jobs = self.n_jobs
+        if n_jobs is not None and (
+            isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0 or n_jobs < -1
+        ):
+            raise ValueError(f"n_jobs must be None, -1 or a positive integer, got {n_jobs!r}")
+
+
 def cross_validate(
     dataset: Any,
     params: Mapping[str, Any] | None = None,
@@ -220,9 +258,8 @@ def cross_validate(
     train_fraction: float | None = None,
     seed: int = 0,
     min_class_episodes: int = 3,
-    n_jobs: int | None = None,
     progress: Callable[[str], None] | None = None,
-    detector_factory: Callable[..., Any] | None = None,
+    runner: FoldRunner | None = None,
 ) -> CrossValidationResult:
     """Evaluate event detection with k-fold cross-validation or one train fraction.
 
@@ -244,18 +281,12 @@ def cross_validate(
     min_class_episodes : int, default 3
         With ``train_fraction``: each class is in at least this many training
         episodes (or all of its episodes, if it has fewer).
-    n_jobs : int, optional
-        Folds run in parallel in this many worker processes (joblib, ``-1``:
-        one per core); ``None`` or 1 runs them here, one after another.
-        Results are the same for any value; only ``fit_seconds`` reflect the
-        load.
     progress : callable, optional
         Called with one line of text after each fold (the CLI prints it on
         stderr); the library never prints.
-    detector_factory : callable, optional
-        Builds a detector from ``**params``; default
-        :class:`~mtshapelets.ShapeletEventDetector`.  Must be picklable for
-        ``n_jobs > 1``.
+    runner : FoldRunner, optional
+        The detector factory and the number of worker processes (default:
+        :class:`~mtshapelets.ShapeletEventDetector`, folds one after another).
 
     Returns
     -------
@@ -296,11 +327,11 @@ def cross_validate(
         k = 10 if folds is None else folds
         splits = kfold_indices(n, k, seed)
         split = {"folds": int(k), "seed": int(seed)}
-    if n_jobs is not None and (
-        isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0 or n_jobs < -1
-    ):
-        raise ValueError(f"n_jobs must be None, -1 or a positive integer, got {n_jobs!r}")
-    factory = detector_factory if detector_factory is not None else _default_factory()
+    runner = FoldRunner() if runner is None else runner
+    n_jobs = runner.n_jobs
+    factory = runner.detector_factory
+    if factory is None:
+        factory = _default_factory()
     params = dict(params or {})
     n_folds = len(splits)
     tasks = [(factory, params, dataset, tr, te, i, n_folds) for i, (tr, te) in enumerate(splits)]

@@ -336,6 +336,55 @@ def _is_uniform(t: np.ndarray, rate: float) -> bool:
     return bool(np.array_equal(t, np.arange(t.size) / rate))
 
 
+def _parse_row(
+    row: list[str], header: list[str], cols: Sequence[int], where: str
+) -> tuple[np.ndarray, np.ndarray, list[str], dict[str, list[int]]]:
+    """Parse one data row: times, series (n, D), labels and event indices per label."""
+    n_fields = len(header)
+    if len(row) != n_fields:
+        raise DataError(
+            f"{where}: has {len(row)} fields, the header has {n_fields} "
+            f"({';'.join(h.strip() for h in header)})"
+        )
+    t = _parse_floats(row[0], f"{where}, field 't'")
+    n = t.size
+    if n == 0:
+        raise DataError(f"{where}, field 't': the episode has no samples")
+    columns = []
+    for c in cols:
+        name = header[c].strip()
+        values = _parse_floats(row[c], f"{where}, field {name!r}")
+        if values.size != n:
+            raise DataError(
+                f"{where}, field {name!r}: has {values.size} values but 't' has {n} "
+                "(all columns of an episode must have the same length)"
+            )
+        columns.append(values)
+    labels = _parse_labels(row[-2], f"{where}, field 'label'")
+    stamps = _parse_time_stamps(row[-1], f"{where}, field 'time_stamps'", n)
+    if len(labels) != len(stamps):
+        raise DataError(
+            f"{where}: 'label' has {len(labels)} entries but 'time_stamps' has "
+            f"{len(stamps)}; time_stamps[i] lists the occurrences of label[i]"
+        )
+    events: dict[str, list[int]] = {}
+    for lab, occ in zip(labels, stamps, strict=True):
+        if occ:
+            events.setdefault(lab, []).extend(occ)
+    return t, np.ascontiguousarray(np.stack(columns, axis=1)), labels, events
+
+
+def _check_rate(rate: float) -> float:
+    """Return a given sampling rate as a float, refusing what is not a positive number."""
+    try:
+        value = float(rate)
+    except (TypeError, ValueError):
+        raise DataError(f"rate must be a positive number of Hz, got {rate!r}") from None
+    if not np.isfinite(value) or value <= 0:
+        raise DataError(f"rate must be a positive number of Hz, got {rate!r}")
+    return value
+
+
 def load_db_csv(
     path: str | os.PathLike[str],
     *,
@@ -402,57 +451,17 @@ def load_db_csv(
         raise DataError(f"{path}: the file is empty; expected the header t;x;y;z;label;time_stamps")
     header, body = rows[0], rows[1:]
     names, cols = _parse_header(header, path, dim_names)
-    n_fields = len(header)
 
     parsed: list[tuple[np.ndarray, np.ndarray, list[str], dict[str, list[int]], str]] = []
     for k, row in enumerate(body, start=1):
         if not row:  # blank line (e.g. a trailing newline pair)
             continue
-        where = f"{path}: row {k}"
-        if len(row) != n_fields:
-            raise DataError(
-                f"{where}: has {len(row)} fields, the header has {n_fields} "
-                f"({';'.join(h.strip() for h in header)})"
-            )
-        t = _parse_floats(row[0], f"{where}, field 't'")
-        n = t.size
-        if n == 0:
-            raise DataError(f"{where}, field 't': the episode has no samples")
-        columns = []
-        for c in cols:
-            name = header[c].strip()
-            values = _parse_floats(row[c], f"{where}, field {name!r}")
-            if values.size != n:
-                raise DataError(
-                    f"{where}, field {name!r}: has {values.size} values but 't' has {n} "
-                    "(all columns of an episode must have the same length)"
-                )
-            columns.append(values)
-        labels = _parse_labels(row[-2], f"{where}, field 'label'")
-        stamps = _parse_time_stamps(row[-1], f"{where}, field 'time_stamps'", n)
-        if len(labels) != len(stamps):
-            raise DataError(
-                f"{where}: 'label' has {len(labels)} entries but 'time_stamps' has "
-                f"{len(stamps)}; time_stamps[i] lists the occurrences of label[i]"
-            )
-        events: dict[str, list[int]] = {}
-        for lab, occ in zip(labels, stamps, strict=True):
-            if occ:
-                events.setdefault(lab, []).extend(occ)
-        series = np.ascontiguousarray(np.stack(columns, axis=1))
+        t, series, labels, events = _parse_row(row, header, cols, f"{path}: row {k}")
         parsed.append((t, series, labels, events, f"{path} row {k}"))
 
     if not parsed:
         raise DataError(f"{path}: no episodes (the file has a header but no data rows)")
-    if rate is None:
-        rate = _infer_rate([p[0] for p in parsed])
-    else:
-        try:
-            rate = float(rate)
-        except (TypeError, ValueError):
-            raise DataError(f"rate must be a positive number of Hz, got {rate!r}") from None
-        if not np.isfinite(rate) or rate <= 0:
-            raise DataError(f"rate must be a positive number of Hz, got {rate!r}")
+    rate = _infer_rate([p[0] for p in parsed]) if rate is None else _check_rate(rate)
 
     episodes = [
         Episode(series, labels=labels, events=events, times=t, name=name)

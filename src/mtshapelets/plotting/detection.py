@@ -150,12 +150,7 @@ def plot_detection(
     half = length // 2
     indices = [int(e.index) for e in found]
     offsets = [i - half for i in indices]
-    if events is None:
-        truth: list[int] = []
-    elif isinstance(events, Mapping):
-        truth = [int(i) for i in events.get(label, [])]
-    else:
-        truth = [int(i) for i in events]
+    truth = _labelled_indices(events, label)
     dims = list(shp.dims)
     placed = [place_shapelet(shp.values, t[i : i + length, dims], sigma_min) for i in offsets]
 
@@ -169,45 +164,8 @@ def plot_detection(
     ax_t = fig.add_subplot(gs[0, :])
     ax_s = fig.add_subplot(gs[1, 1:3])
     ax_d = fig.add_subplot(gs[2, :], sharex=ax_t)
-    for d, name in enumerate(names):
-        used = d in dims
-        ax_t.plot(
-            x,
-            t[:, d],
-            color=colours[name],
-            lw=1.1 if used else 0.8,
-            alpha=1.0 if used else 0.35,
-            label=name + ("" if used else " (unused)"),
-        )
-    for k, (i, vals) in enumerate(zip(offsets, placed, strict=True)):
-        xs = (i + np.arange(length)) * scale
-        ax_t.axvspan(xs[0], xs[-1], color=CLASS_COLOR, alpha=0.08, lw=0)
-        for j in range(len(dims)):
-            ax_t.plot(
-                xs,
-                vals[:, j],
-                color="black",
-                lw=2.2,
-                alpha=0.75,
-                label="shapelet at match" if k == 0 and j == 0 else None,
-            )
-    for k, i in enumerate(indices):
-        for ax in (ax_t, ax_d):
-            ax.axvline(
-                i * scale,
-                color=CLASS_COLOR,
-                lw=1.4,
-                label="detected" if k == 0 and ax is ax_t else None,
-            )
-    for k, i in enumerate(truth):
-        for ax in (ax_t, ax_d):
-            ax.axvline(
-                i * scale,
-                color="black",
-                lw=1.0,
-                ls="--",
-                label="labelled" if k == 0 and ax is ax_t else None,
-            )
+    _draw_episode(ax_t, x, t, names, colours, dims)
+    _draw_matches(ax_t, ax_d, offsets, placed, indices, truth, length, scale)
     ax_t.set_ylabel("force [N]")
     handles, names_ = ax_t.get_legend_handles_labels()
     fig.legend(handles, names_, fontsize=7, loc="outside upper center", ncols=len(handles))
@@ -262,3 +220,61 @@ def plot_detection(
         "placed": placed,
     }
     return finish(fig, data, path, dpi)
+
+
+def _labelled_indices(
+    events: Mapping[str, Sequence[int]] | Sequence[int] | None, label: str
+) -> list[int]:
+    """Return the labelled indices of ``label`` (from a mapping per label, or as given)."""
+    if events is None:
+        return []
+    if isinstance(events, Mapping):
+        return [int(i) for i in events.get(label, [])]
+    return [int(i) for i in events]
+
+
+def _draw_episode(ax_t, x, t, names, colours, dims) -> None:
+    """Draw every channel, the shapelet's channels solid and the others faint."""
+    for d, name in enumerate(names):
+        used = d in dims
+        ax_t.plot(
+            x,
+            t[:, d],
+            color=colours[name],
+            lw=1.1 if used else 0.8,
+            alpha=1.0 if used else 0.35,
+            label=name + ("" if used else " (unused)"),
+        )
+
+
+def _draw_matches(ax_t, ax_d, offsets, placed, indices, truth, length, scale) -> None:
+    """Draw the shapelet at each match and the detected (solid) and labelled (dashed) times."""
+    for k, (i, vals) in enumerate(zip(offsets, placed, strict=True)):
+        xs = (i + np.arange(length)) * scale
+        ax_t.axvspan(xs[0], xs[-1], color=CLASS_COLOR, alpha=0.08, lw=0)
+        for j in range(vals.shape[1]):
+            ax_t.plot(
+                xs,
+                vals[:, j],
+                color="black",
+                lw=2.2,
+                alpha=0.75,
+                label="shapelet at match" if k == 0 and j == 0 else None,
+            )
+    for k, i in enumerate(indices):
+        for ax in (ax_t, ax_d):
+            ax.axvline(
+                i * scale,
+                color=CLASS_COLOR,
+                lw=1.4,
+                label="detected" if k == 0 and ax is ax_t else None,
+            )
+    for k, i in enumerate(truth):
+        for ax in (ax_t, ax_d):
+            ax.axvline(
+                i * scale,
+                color="black",
+                lw=1.0,
+                ls="--",
+                label="labelled" if k == 0 and ax is ax_t else None,
+            )
