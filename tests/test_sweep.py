@@ -10,7 +10,7 @@ from mtshapelets.cli.main import main
 from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.evaluation import cross_validate
 from mtshapelets.io.dbcsv import save_db_csv
-from mtshapelets.sweep import grid_points, parse_param, sweep
+from mtshapelets.sweep import SweepRunner, grid_points, parse_param, sweep
 from toydata import toy_dataset
 
 BASE = {"sl_max": 20, "n_lengths": 2, "w_ext": 5}
@@ -82,7 +82,14 @@ def test_grid_points_product_and_one_at_a_time():
 
 
 def test_each_point_equals_cross_validate_with_its_parameters(ds):
-    res = sweep(ds, {"d_max": [0.3, 0.7]}, base_params=BASE, folds=3, seed=2, n_workers=1)
+    res = sweep(
+        ds,
+        {"d_max": [0.3, 0.7]},
+        base_params=BASE,
+        folds=3,
+        seed=2,
+        runner=SweepRunner(n_workers=1),
+    )
     assert [p.varied for p in res.points] == [{"d_max": 0.3}, {"d_max": 0.7}]
     for p in res.points:
         cv = cross_validate(ds, {**BASE, **p.varied}, folds=3, seed=2)
@@ -110,8 +117,7 @@ def test_one_at_a_time_computes_the_shared_base_point_once(ds):
         base_params=BASE,
         design="one-at-a-time",
         folds=2,
-        n_workers=1,
-        detector_factory=factory,
+        runner=SweepRunner(n_workers=1, detector_factory=factory),
     )
     # w_ext=5 and n_lengths=2 are the base; metric=manhattan is the detector's default
     assert len(res.points) == 6
@@ -123,8 +129,8 @@ def test_one_at_a_time_computes_the_shared_base_point_once(ds):
 
 def test_loky_workers_give_the_same_numbers_as_running_here(ds):
     grid = {"d_max": [0.3, 0.6]}
-    here = sweep(ds, grid, base_params=BASE, folds=2, n_workers=1)
-    loky = sweep(ds, grid, base_params=BASE, folds=2, n_workers=2)
+    here = sweep(ds, grid, base_params=BASE, folds=2, runner=SweepRunner(n_workers=1))
+    loky = sweep(ds, grid, base_params=BASE, folds=2, runner=SweepRunner(n_workers=2))
     assert without_timings(here.to_json_dict()) == without_timings(loky.to_json_dict())
 
 
@@ -133,7 +139,12 @@ def test_dask_local_cluster_gives_results_identical_to_the_default_backend(ds):
     lines = []
     default = sweep(ds, grid, base_params=BASE, folds=2)
     dask = sweep(
-        ds, grid, base_params=BASE, folds=2, backend="dask", n_workers=2, progress=lines.append
+        ds,
+        grid,
+        base_params=BASE,
+        folds=2,
+        progress=lines.append,
+        runner=SweepRunner(backend="dask", n_workers=2),
     )
     assert dask.backend == "dask" and default.backend == "loky"
     assert without_timings(default.to_json_dict()) == without_timings(dask.to_json_dict())
@@ -151,22 +162,21 @@ def test_dask_with_a_scheduler_address_uses_that_cluster(ds):
             {"d_max": [0.4]},
             base_params=BASE,
             folds=2,
-            backend="dask",
-            scheduler=cluster.scheduler_address,
+            runner=SweepRunner(backend="dask", scheduler=cluster.scheduler_address),
         )
         # the data set was scattered to this cluster's scheduler once
         assert "Dataset" in cluster.scheduler.task_prefixes
-    here = sweep(ds, {"d_max": [0.4]}, base_params=BASE, folds=2, n_workers=1)
+    here = sweep(ds, {"d_max": [0.4]}, base_params=BASE, folds=2, runner=SweepRunner(n_workers=1))
     assert without_timings(remote.to_json_dict()) == without_timings(here.to_json_dict())
 
 
 def test_sweep_refuses_bad_input_before_running(ds):
     with pytest.raises(ValueError, match="backend"):
-        sweep(ds, {"d_max": [0.5]}, backend="spark")
+        sweep(ds, {"d_max": [0.5]}, runner=SweepRunner(backend="spark"))
     with pytest.raises(ValueError, match="scheduler"):
-        sweep(ds, {"d_max": [0.5]}, scheduler="tcp://x:1")
+        sweep(ds, {"d_max": [0.5]}, runner=SweepRunner(scheduler="tcp://x:1"))
     with pytest.raises(ValueError, match="grid point 1"):
-        sweep(ds, {"d_max": [-1.0]}, base_params=BASE, folds=2, n_workers=1)
+        sweep(ds, {"d_max": [-1.0]}, base_params=BASE, folds=2, runner=SweepRunner(n_workers=1))
     with pytest.raises(ValueError, match="both swept and fixed"):
         sweep(ds, {"d_max": [0.5]}, base_params={"d_max": 0.3}, folds=2)
 
@@ -254,7 +264,9 @@ def test_cli_sweep_bad_param_is_an_argparse_error(capsys):
 
 
 def test_sweep_json_document_is_plain_json(ds):
-    res = sweep(ds, {"sigma_min": [None, 0.3]}, base_params=BASE, folds=2, n_workers=1)
+    res = sweep(
+        ds, {"sigma_min": [None, 0.3]}, base_params=BASE, folds=2, runner=SweepRunner(n_workers=1)
+    )
     doc = res.to_json_dict()
     text = json.dumps(doc, allow_nan=False)
     back = json.loads(text)

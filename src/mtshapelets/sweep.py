@@ -44,6 +44,7 @@ __all__ = [
     "DESIGNS",
     "SweepPoint",
     "SweepResult",
+    "SweepRunner",
     "grid_points",
     "parse_param",
     "sweep",
@@ -314,6 +315,54 @@ def _check_params(
     return {k: v for k, v in full.items() if k not in _EXECUTION}
 
 
+@dataclass(frozen=True)
+class SweepRunner:
+    """Where the tasks of :func:`sweep` run, and which detector they fit.
+
+    Attributes
+    ----------
+    backend : {"loky", "dask"}, default "loky"
+        Local worker processes, or a Dask cluster.
+    n_workers : int, optional
+        loky: parallel worker processes (default: one per core; 1 runs the
+        tasks here, one after another).  dask without ``scheduler``: workers
+        of the :class:`~dask.distributed.LocalCluster` (default 2).  Ignored
+        with ``scheduler``.
+    scheduler : str, optional
+        With ``backend="dask"``: address of a running scheduler
+        (``tcp://host:8786``).  Without it a ``LocalCluster`` of processes
+        with one thread each is started and stopped by :func:`sweep`.
+    detector_factory : callable, optional
+        Builds a detector from ``**params`` (default
+        :class:`~mtshapelets.ShapeletEventDetector`); must be picklable.
+
+    Raises
+    ------
+    ValueError
+        If the backend is unknown, a scheduler is given without
+        ``backend="dask"``, or ``n_workers`` is not a positive integer.
+
+    Examples
+    --------
+    >>> SweepRunner(n_workers=1)
+    SweepRunner(backend='loky', n_workers=1, scheduler=None, detector_factory=None)
+    """
+
+    backend: str = "loky"
+    n_workers: int | None = None
+    scheduler: str | None = None
+    detector_factory: Callable[..., Any] | None = None
+
+    def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
+        if self.scheduler is not None and self.backend != "dask":
+            raise ValueError("a scheduler address needs backend='dask'")
+        n = self.n_workers
+        if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
+            raise ValueError(f"n_workers must be a positive integer, got {n!r}")
+
+
 def sweep(
     dataset: Any,
     grid: Mapping[str, Sequence[Any]],
@@ -322,11 +371,8 @@ def sweep(
     design: str = "grid",
     folds: int = 10,
     seed: int = 0,
-    backend: str = "loky",
-    n_workers: int | None = None,
-    scheduler: str | None = None,
     progress: Callable[[str], None] | None = None,
-    detector_factory: Callable[..., Any] | None = None,
+    runner: SweepRunner | None = None,
 ) -> SweepResult:
     """Cross-validate every point of a parameter grid, folds and points as parallel tasks.
 
@@ -348,22 +394,12 @@ def sweep(
         k of the k-fold split (the same split for every point).
     seed : int, default 0
         Seed of the split.
-    backend : {"loky", "dask"}, default "loky"
-        Local worker processes, or a Dask cluster.
-    n_workers : int, optional
-        loky: parallel worker processes (default: one per core; 1 runs the
-        tasks here, one after another).  dask without ``scheduler``: workers
-        of the :class:`~dask.distributed.LocalCluster` (default 2).  Ignored
-        with ``scheduler``.
-    scheduler : str, optional
-        With ``backend="dask"``: address of a running scheduler
-        (``tcp://host:8786``).  Without it a ``LocalCluster`` of processes
-        with one thread each is started and stopped here.
     progress : callable, optional
         Called with one line after each task and each completed point.
-    detector_factory : callable, optional
-        Builds a detector from ``**params`` (default
-        :class:`~mtshapelets.ShapeletEventDetector`); must be picklable.
+    runner : SweepRunner, optional
+        Backend, workers, scheduler and detector factory (default: local
+        worker processes, one per core, fitting
+        :class:`~mtshapelets.ShapeletEventDetector`).
 
     Returns
     -------
@@ -382,18 +418,12 @@ def sweep(
     ...     return Episode(x, events={"bump": [36]} if i % 2 else {})
     >>> ds = Dataset([episode(i) for i in range(12)], dim_names=("x", "z"))
     >>> res = sweep(ds, {"w_ext": [3, 5]}, base_params={"sl_max": 12, "n_lengths": 1},
-    ...             folds=2, n_workers=1)
+    ...             folds=2, runner=SweepRunner(n_workers=1))
     >>> [(p.varied["w_ext"], p.result.classes["bump"].recall) for p in res.points]
     [(3, 1.0), (5, 1.0)]
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    if scheduler is not None and backend != "dask":
-        raise ValueError("a scheduler address needs backend='dask'")
-    if n_workers is not None and (
-        isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1
-    ):
-        raise ValueError(f"n_workers must be a positive integer, got {n_workers!r}")
+    runner = SweepRunner() if runner is None else runner
+    backend = runner.backend
     clean_grid: dict[str, list[Any]] = {}
     for name, values in grid.items():
         key = canonical_name(name)
@@ -406,7 +436,9 @@ def sweep(
     if design == "grid" and overlap:
         raise ValueError(f"{', '.join(overlap)} is both swept and fixed in base_params")
     base.setdefault("n_jobs", 1)
-    factory = detector_factory if detector_factory is not None else _default_factory()
+    factory = runner.detector_factory
+    if factory is None:
+        factory = _default_factory()
     check_event_times(dataset)
     splits = kfold_indices(len(dataset), folds, seed)
     n_folds = len(splits)
@@ -436,7 +468,7 @@ def sweep(
         )
     outputs: dict[int, tuple[FoldResult, dict[str, Any]]] = {}
     done = [0] * len(settings)
-    for task_id, fold, used in _run_tasks(tasks, backend, n_workers, scheduler, dataset):
+    for task_id, fold, used in _run_tasks(tasks, runner, dataset):
         outputs[task_id] = (fold, used)
         s, f = divmod(task_id, n_folds)
         done[s] += 1
@@ -495,14 +527,9 @@ def _describe(varied: Mapping[str, Any]) -> str:
     return ", ".join(f"{k}={_cell(v)}" for k, v in varied.items())
 
 
-def _run_tasks(
-    tasks: list[tuple[Any, ...]],
-    backend: str,
-    n_workers: int | None,
-    scheduler: str | None,
-    dataset: Any,
-):
+def _run_tasks(tasks: list[tuple[Any, ...]], runner: SweepRunner, dataset: Any):
     """Yield ``(task_id, FoldResult, params)`` as tasks finish (any order)."""
+    backend, n_workers, scheduler = runner.backend, runner.n_workers, runner.scheduler
     try:
         from joblib import Parallel, delayed, parallel_config
     except ImportError:  # pragma: no cover - joblib ships with the sweep extra

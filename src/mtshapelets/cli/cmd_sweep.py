@@ -97,7 +97,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep; print the table, write JSON and the plot."""
-    from mtshapelets.sweep import sweep
+    from mtshapelets.sweep import SweepRunner, sweep
 
     if args.scheduler is not None and args.backend != "dask":
         raise ValueError("--scheduler needs --backend dask")
@@ -127,10 +127,8 @@ def run(args: argparse.Namespace) -> int:
         design=args.design,
         folds=args.folds,
         seed=args.seed,
-        backend=args.backend,
-        n_workers=args.workers,
-        scheduler=args.scheduler,
         progress=progress,
+        runner=SweepRunner(backend=args.backend, n_workers=args.workers, scheduler=args.scheduler),
     )
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "sweep.json", result.to_json_dict())
