@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _evaluate(args: argparse.Namespace, progress) -> int:
     from mtshapelets._atomic import atomic_open
-    from mtshapelets.evaluation import cross_validate
+    from mtshapelets.evaluation import FoldRunner, cross_validate
 
     dataset = _load_dataset(args.data)
     if progress:
@@ -106,7 +106,7 @@ def _evaluate(args: argparse.Namespace, progress) -> int:
         seed=args.seed,
         min_class_episodes=args.min_class_episodes,
         progress=progress,
-        detector_factory=_detector_factory(),
+        runner=FoldRunner(detector_factory=_detector_factory()),
     )
     sys.stdout.write(result.table(fmt=args.format) + "\n")
     sys.stdout.flush()

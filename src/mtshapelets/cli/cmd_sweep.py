@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace, grid: dict, base: dict, out: Path, progress) -> int:
-    from mtshapelets.sweep import sweep
+    from mtshapelets.sweep import SweepRunner, sweep
 
     dataset = load_dataset(args.data)
     if progress:
@@ -132,10 +132,8 @@ def _sweep(args: argparse.Namespace, grid: dict, base: dict, out: Path, progress
         design=args.design,
         folds=args.folds,
         seed=args.seed,
-        backend=args.backend,
-        n_workers=args.workers,
-        scheduler=args.scheduler,
         progress=progress,
+        runner=SweepRunner(backend=args.backend, n_workers=args.workers, scheduler=args.scheduler),
     )
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "sweep.json", result.to_json_dict())
