@@ -1,7 +1,9 @@
 """Table II of the paper: the four pruning combinations x 10 % and 90 % training.
 
-Every row is one :func:`mtshapelets.evaluation.cross_validate` with
-``train_fraction`` 0.1 or 0.9 (seed 0, every class in at least 3 training
+Every row is one :func:`mtshapelets.evaluation.table2_row` (the builder
+the report and the demo use too): a
+:func:`~mtshapelets.evaluation.cross_validate` with ``train_fraction`` 0.1
+or 0.9 (seed 0, every class in at least 3 training
 episodes, as the paper ensured), so all rows of a fraction use the same
 training and test episodes.  Parameters are the paper's (the detector's
 defaults) with ``pruning`` set per row.  Columns as in the paper: S left
@@ -58,21 +60,6 @@ PAPER: dict[tuple[float, str], tuple[str, str, str, str, str]] = {
 }
 
 
-class _Recorder:
-    """A detector factory that keeps the detectors it built (for ``n_windows_``)."""
-
-    def __init__(self) -> None:
-        from mtshapelets.detector import ShapeletEventDetector
-
-        self._cls = ShapeletEventDetector
-        self.built: list[Any] = []
-
-    def __call__(self, **params: Any) -> Any:
-        det = self._cls(**params)
-        self.built.append(det)
-        return det
-
-
 def row_case(
     data: dict[str, Any],
     pruning: str,
@@ -81,30 +68,30 @@ def row_case(
     min_class_episodes: int = 3,
     quick: bool = False,
 ) -> dict[str, Any]:
-    """Child target: warm up, then one train-fraction evaluation with ``pruning``."""
-    from mtshapelets.evaluation import cross_validate, train_test_split
+    """Child target: warm up, then the row of :func:`mtshapelets.evaluation.table2_row`."""
+    from mtshapelets.evaluation import table2_row, train_test_split
 
     ds = DataRef(**data).load()
-    params = {**learning_params(quick), "pruning": pruning}
+    params = learning_params(quick)
     train, _ = train_test_split(ds, train_fraction, seed, min_class_episodes=min_class_episodes)
     # warm up on a few training episodes; a small no-pruning fit is still small
-    warm = warm_up_fit(train, params, n=12)
-    rec = _Recorder()
-    cv = cross_validate(
-        ds, params, train_fraction=train_fraction, seed=seed,
-        min_class_episodes=min_class_episodes, detector_factory=rec,
+    warm = warm_up_fit(train, {**params, "pruning": pruning}, n=12)
+    res = table2_row(
+        ds, params, train_fraction, pruning, full=True, seed=seed,
+        min_class_episodes=min_class_episodes,
     )
-    det = rec.built[0]
-    fold = cv.folds[0]
-    avg = cv.average
+    if res.result is None:
+        raise RuntimeError(f"Table II row not run: {res.skipped}")
+    fold = res.result.folds[0]
+    avg = res.result.average
     return {
         "pruning": pruning,
         "train_fraction": train_fraction,
         "n_train": len(fold.train),
         "n_test": len(fold.test),
         "candidates": int(fold.n_candidates),
-        "n_windows": int(det.n_windows_),
-        "share": fold.n_candidates / max(int(det.n_windows_), 1),
+        "n_windows": int(res.windows),
+        "share": fold.n_candidates / max(int(res.windows), 1),
         "fit_s": fold.fit_seconds,
         "warmup_s": warm,
         "sigma_min": fold.sigma_min,

@@ -23,9 +23,13 @@ from mtshapelets.evaluation import (
     match_events,
     metrics_table,
     pruning_table,
+    table2_data,
+    table2_rows,
     train_test_indices,
     train_test_split,
 )
+from mtshapelets.evaluation.table2 import Table2Row
+from mtshapelets.evaluation.tables import Table
 from mtshapelets.shapelet import Event, Shapelet
 
 # --------------------------------------------------------------------------
@@ -665,38 +669,71 @@ def test_result_tables_use_the_summed_counts():
 
 
 def test_pruning_table_layout():
-    class R:
+    class R:  # the attributes of a CrossValidationResult the table reads
         def __init__(self, cand, secs, p, r):
             self.candidates, self.mean_fit_seconds = cand, secs
             self.average = {"precision": p, "recall": r}
 
-    res = {
-        "none": R(641361, 736.4, 0.932, 0.967),
-        "extrema": R(69895, 90.1, 0.926, 0.967),
-        "cluster": R(2678, 7.6, 0.984, 0.998),
-        "both": R(1695, 3.4, 0.988, 0.965),
-    }
-    lines = pruning_table(res).splitlines()
-    assert lines[0].split() == [
-        "pruning",
-        "S",
-        "left",
-        "runtime",
-        "[s]",
-        "avg",
-        "prec",
-        "avg",
-        "recall",
+    rows = [
+        Table2Row(0.1, "none", 641361, R(641361, 736.4, 0.932, 0.967)),
+        Table2Row(0.1, "extrema", 641361, R(69895, 90.1, 0.926, 0.967)),
+        Table2Row(0.1, "cluster", 641361, R(2678, 7.6, 0.984, 0.998)),
+        Table2Row(0.1, "both", 641361, R(1695, 3.4, 0.988, 0.965)),
+        Table2Row(0.9, "none", 5788041, None, "only with --full"),
     ]
-    assert lines[1].split() == ["none", "100%", "736.400", "0.932", "0.967"]
-    assert lines[2].split() == ["641,361"]
-    assert lines[3].split() == ["extrema", "10.9%", "90.100", "0.926", "0.967"]
-    assert lines[5].split()[:2] == ["cluster", "0.418%"]
-    assert lines[7].split()[:2] == ["both", "0.264%"]
-    md = pruning_table(res, fmt="markdown").splitlines()
-    assert md[2] == "| none | 100% (641,361) | 736.400 | 0.932 | 0.967 |"
-    no_base = pruning_table({"both": res["both"]}).splitlines()
-    assert no_base[1].split()[:2] == ["both", "1,695"]
+    lines = pruning_table(rows).splitlines()
+    assert (
+        lines[0].split() == "train extrema cluster S left runtime [s] avg prec avg recall".split()
+    )
+    assert lines[1].split() == ["10%", "100%", "(641,361)", "736.4", "0.932", "0.967"]
+    assert lines[2].split() == ["10%", "x", "10.9%", "(69,895)", "90.1", "0.926", "0.967"]
+    assert lines[3].split()[:3] == ["10%", "x", "0.418%"]
+    assert lines[4].split()[:4] == ["10%", "x", "x", "0.264%"]
+    assert lines[5].split() == "90% n/a (5,788,041 windows) n/a (only with --full) n/a n/a".split()
+    assert len(lines) == 6
+    md = pruning_table(rows, fmt="markdown", caption="made by a test").splitlines()
+    assert md[1] == "|:--|:--|:--|--:|--:|--:|--:|"
+    assert md[2] == "| 10% |  |  | 100% (641,361) | 736.4 | 0.932 | 0.967 |"
+    assert md[-2:] == ["", "made by a test"]
+
+
+def test_pruning_table_marks_rows_that_could_not_run_with_the_reason():
+    reason = "train_fraction 0.1 gives 3 training episodes, but 9 are needed"
+    rows = [Table2Row(0.1, m, None, None, reason, failed=True) for m in ("cluster", "both")]
+    rows.append(Table2Row(0.9, "both", 100, None, "fit refused", failed=True))
+    assert [r.status for r in rows] == ["not run"] * 3
+    table = table2_data(rows, ["caption"])
+    assert [r[3:5] for r in table.rows] == [
+        ("n/a", "not run"),
+        ("n/a", "not run"),
+        ("n/a (100 windows)", "not run"),
+    ]
+    assert table.notes == (
+        f"Not run at 10% training (pruning cluster, both): {reason}",
+        "Not run at 90% training (pruning both): fit refused",
+        "caption",
+    )
+    text = pruning_table(rows)
+    assert text.splitlines()[-2:] == list(table.notes[:2])
+    assert rows[0].to_json_dict()["status"] == "not run"
+    assert rows[0].to_json_dict()["skipped"] == reason
+    assert Table2Row(0.9, "none", 5, None, "only with --full").status == "skipped"
+
+
+def test_table2_rows_run_what_they_can_and_mark_the_rest():
+    ds = random_dataset(12, seed=4)  # 10 % of 12 episodes cannot hold every class 3 times
+    rows = table2_rows(ds, {"sl_max": 10}, fractions=(0.1,), modes=("cluster", "both"))
+    assert [(r.pruning, r.status) for r in rows] == [("cluster", "not run"), ("both", "not run")]
+    assert all("training episodes" in r.skipped and r.windows is None for r in rows)
+
+
+def test_table_checks_its_cells():
+    with pytest.raises(ValueError, match="cells"):
+        Table(("a", "b"), (("1",),))
+    with pytest.raises(ValueError, match="align"):
+        Table(("a", "b"), (("1", "2"),), align="lx")
+    t = Table(("a", "b"), (("1", "2"),), notes=("", "n"))
+    assert t.align == "lr" and t.notes == ("n",)
 
 
 def test_format_table_rejects_ragged_rows():
@@ -706,12 +743,12 @@ def test_format_table_rejects_ragged_rows():
 
 
 # --------------------------------------------------------------------------
-# with the real detector (only once mtshapelets.detector exists)
+# with the real detector
 # --------------------------------------------------------------------------
 
 
 def test_cross_validate_with_the_real_detector():
-    detector = pytest.importorskip("mtshapelets.detector")
+    from mtshapelets import detector
     from toydata import toy_dataset
 
     series, labels, events = toy_dataset(seed=3)

@@ -8,8 +8,12 @@
   ``evaluate --json`` schema (``docs/formats.md``).
 * :func:`kfold_indices`, :func:`train_test_indices`, :func:`train_test_split`:
   seeded splits over episodes.
+* :func:`table2_rows`: Table II, every pruning combination on a 10 % and a
+  90 % training split (the one builder, used by the report, the demo and the
+  benchmarks); a row that cannot run is marked *not run* with the reason.
 * :func:`metrics_table`, :func:`pruning_table`: Table I and Table II as text
-  or Markdown.
+  or Markdown; :func:`table1_data`, :func:`table2_data`: the same as
+  :class:`Table` data (cells and notes).
 
 Examples
 --------
@@ -29,16 +33,36 @@ from mtshapelets.evaluation.metrics import (
     evaluate_detector,
 )
 from mtshapelets.evaluation.splits import kfold_indices, train_test_indices, train_test_split
-from mtshapelets.evaluation.tables import format_table, metrics_table, pruning_table
+from mtshapelets.evaluation.table2 import (
+    PRUNING_ORDER,
+    TABLE2_PARAMS,
+    Table2Row,
+    count_windows,
+    table2_row,
+    table2_rows,
+)
+from mtshapelets.evaluation.tables import (
+    Table,
+    format_table,
+    metrics_table,
+    pruning_table,
+    table1_data,
+    table2_data,
+)
 
 __all__ = [
+    "PRUNING_ORDER",
+    "TABLE2_PARAMS",
     "ClassMetrics",
     "CrossValidationResult",
     "EvaluationResult",
     "FoldResult",
     "MatchResult",
+    "Table",
+    "Table2Row",
     "average_metrics",
     "check_event_times",
+    "count_windows",
     "cross_validate",
     "evaluate_detections",
     "evaluate_detector",
@@ -47,6 +71,10 @@ __all__ = [
     "match_events",
     "metrics_table",
     "pruning_table",
+    "table1_data",
+    "table2_data",
+    "table2_row",
+    "table2_rows",
     "train_test_indices",
     "train_test_split",
 ]

@@ -1,9 +1,14 @@
-"""Result tables in the paper's layouts, as aligned text or Markdown.
+"""Result tables in the paper's layouts, as cells or as aligned text or Markdown.
 
-* :func:`metrics_table`: Table I (label, number, prec, recall, Δ time [s] and
-  an "average" row).
-* :func:`pruning_table`: Table II (pruning technique, candidates left, fit
-  runtime, average precision and recall).
+A :class:`Table` holds the cells, the column alignment and the notes printed
+under it; :meth:`Table.format` lays it out as text or Markdown and the
+report renders the same object to HTML.
+
+* :func:`table1_data` / :func:`metrics_table`: Table I (label, number, prec,
+  recall, Δ time [s] and an "average" row).
+* :func:`table2_data` / :func:`pruning_table`: Table II (train fraction,
+  extrema, cluster, candidates left, fit runtime, average precision and
+  recall) from the rows of :func:`~mtshapelets.evaluation.table2.table2_rows`.
 
 Undefined values (``nan``) print as ``n/a``.
 """
@@ -12,9 +17,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["format_table", "metrics_table", "pruning_table"]
+__all__ = [
+    "Table",
+    "format_number",
+    "format_share",
+    "format_table",
+    "metrics_table",
+    "pruning_table",
+    "table1_data",
+    "table2_caption",
+    "table2_data",
+]
 
 _FORMATS = ("text", "markdown")
 
@@ -24,8 +40,97 @@ def _check_fmt(fmt: str) -> None:
         raise ValueError(f"fmt must be one of {_FORMATS}, got {fmt!r}")
 
 
-def _num(x: float, digits: int = 3) -> str:
+def format_number(x: float | None, digits: int = 3) -> str:
+    """Format a metric with ``digits`` decimals; ``None`` or ``nan`` as ``n/a``.
+
+    Examples
+    --------
+    >>> format_number(0.98765), format_number(float("nan")), format_number(2.5, 1)
+    ('0.988', 'n/a', '2.5')
+    """
     return "n/a" if x is None or math.isnan(x) else f"{x:.{digits}f}"
+
+
+_num = format_number
+
+
+def format_share(share: float) -> str:
+    """Format a share of 1 as a percentage with three significant digits.
+
+    Examples
+    --------
+    >>> format_share(0.00264), format_share(0.99999), format_share(float("nan"))
+    ('0.264%', '100%', 'n/a')
+    """
+    if math.isnan(share):
+        return "n/a"
+    pct = 100 * share
+    return "100%" if pct >= 99.995 else f"{pct:.3g}%"
+
+
+def _check_cells(header: Sequence[str], rows: Sequence[Sequence[str]], align: str | None) -> str:
+    """Check that every row has one cell per column; return the alignment letters."""
+    ncol = len(header)
+    for r in rows:
+        if len(r) != ncol:
+            raise ValueError(f"row {list(r)} has {len(r)} cells, the header has {ncol}")
+    align = align or "l" + "r" * (ncol - 1)
+    if len(align) != ncol or set(align) - {"l", "r"}:
+        raise ValueError(f"align must be {ncol} letters 'l' or 'r', got {align!r}")
+    return align
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table as data: string cells, the alignment of each column, notes under it.
+
+    Parameters
+    ----------
+    header : tuple of str
+        Column titles.
+    rows : tuple of tuple of str
+        The cells, one tuple per row, as many as ``header``.
+    align : str, optional
+        One letter per column, ``"l"`` or ``"r"``; default: first column
+        left, the others right.
+    notes : tuple of str
+        Lines printed under the table (footnotes, caption).
+
+    Examples
+    --------
+    >>> t = Table(("a", "bb"), (("x", "1"),), notes=("one note",))
+    >>> print(t.format())
+    a  bb
+    x   1
+    one note
+    >>> print(t.format("markdown"))
+    | a | bb |
+    |:--|--:|
+    | x | 1 |
+    <BLANKLINE>
+    one note
+    """
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    align: str = ""
+    notes: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        header = tuple(str(h) for h in self.header)
+        rows = tuple(tuple(str(c) for c in r) for r in self.rows)
+        object.__setattr__(self, "header", header)
+        object.__setattr__(self, "rows", rows)
+        object.__setattr__(self, "align", _check_cells(header, rows, self.align or None))
+        object.__setattr__(self, "notes", tuple(str(n) for n in self.notes if n))
+
+    def format(self, fmt: str = "text") -> str:
+        """Lay the table out as aligned text or Markdown, the notes under it."""
+        text = format_table(self.header, self.rows, fmt, self.align)
+        if self.notes:
+            sep = "\n\n" if fmt == "markdown" else "\n"
+            text += sep + sep.join(self.notes)
+        return text
 
 
 def format_table(
@@ -63,12 +168,7 @@ def format_table(
     header = [str(h) for h in header]
     body = [[str(c) for c in r] for r in rows]
     ncol = len(header)
-    for r in body:
-        if len(r) != ncol:
-            raise ValueError(f"row {r} has {len(r)} cells, the header has {ncol}")
-    align = align or "l" + "r" * (ncol - 1)
-    if len(align) != ncol or set(align) - {"l", "r"}:
-        raise ValueError(f"align must be {ncol} letters 'l' or 'r', got {align!r}")
+    align = _check_cells(header, body, align)
     if fmt == "markdown":
         esc = [[c.replace("|", r"\|") for c in r] for r in [header, *body]]
         rule = "|" + "|".join(":--" if a == "l" else "--:" for a in align) + "|"
@@ -86,13 +186,86 @@ def format_table(
     return "\n".join(line(r) for r in [header, *body])
 
 
+def table1_data(
+    classes: Iterable[Any],
+    average: Mapping[str, float],
+    caption: str | None = None,
+) -> Table:
+    """Table I as data: one row per class and an "average" row.
+
+    Parameters
+    ----------
+    classes : iterable of ClassMetrics
+        The per-class metrics, in the order to print.
+    average : mapping
+        ``precision``, ``recall`` and ``delta_time_s`` of the average row.
+    caption : str, optional
+        A line printed under the table.
+
+    Returns
+    -------
+    Table
+        Classes the model had no shapelet for are marked ``*``, classes with
+        test episodes that could not be scored (no event times) ``†``, both
+        explained in the notes.
+
+    Examples
+    --------
+    >>> from mtshapelets.evaluation.metrics import ClassMetrics, average_metrics
+    >>> ms = [ClassMetrics("push", 9, 1, 1, 0, 45, 25.0)]
+    >>> t = table1_data(ms, average_metrics(ms), caption="seed 0")
+    >>> t.rows[0], t.notes
+    (('push', '10', '0.900', '0.900', '0.200'), ('seed 0',))
+    """
+    ms = list(classes)
+    rows = []
+    partial = False
+    for m in ms:
+        label = m.label
+        if not m.has_shapelet:
+            label += " *"
+            partial = partial or m.no_shapelet < m.evaluations
+        if m.unscored:
+            label += " †"
+        rows.append((label, str(m.events), _num(m.precision), _num(m.recall), _num(m.delta_time_s)))
+    rows.append(
+        (
+            "average",
+            "-",
+            _num(average["precision"]),
+            _num(average["recall"]),
+            _num(average["delta_time_s"]),
+        )
+    )
+    notes = []
+    if any(not m.has_shapelet for m in ms):
+        if partial:
+            counts = ", ".join(
+                f"{m.label} in {m.no_shapelet} of {m.evaluations}" for m in ms if not m.has_shapelet
+            )
+            notes.append(
+                f"* no shapelet learned ({counts} folds): its true events there count "
+                "as false negatives"
+            )
+        else:
+            notes.append("* no shapelet learned: its true events count as false negatives")
+    unscored = [m for m in ms if m.unscored]
+    if unscored:
+        counts = ", ".join(f"{m.label} in {m.unscored}" for m in unscored)
+        notes.append(f"† test episodes labelled without event times were not scored ({counts})")
+    if caption:
+        notes.append(caption)
+    header = ("label", "number", "prec", "recall", "Δ time [s]")
+    return Table(header, tuple(rows), notes=tuple(notes))
+
+
 def metrics_table(
     classes: Iterable[Any],
     average: Mapping[str, float],
     fmt: str = "text",
     caption: str | None = None,
 ) -> str:
-    """Table I: one row per class and an "average" row.
+    """Table I: one row per class and an "average" row (:func:`table1_data`, laid out).
 
     Parameters
     ----------
@@ -125,110 +298,125 @@ def metrics_table(
     * no shapelet learned: its true events count as false negatives
     """
     _check_fmt(fmt)
-    ms = list(classes)
-    rows = []
-    partial = False
-    for m in ms:
-        label = m.label
-        if not m.has_shapelet:
-            label += " *"
-            partial = partial or m.no_shapelet < m.evaluations
-        if m.unscored:
-            label += " †"
-        rows.append([label, str(m.events), _num(m.precision), _num(m.recall), _num(m.delta_time_s)])
-    rows.append(
-        [
-            "average",
-            "-",
-            _num(average["precision"]),
-            _num(average["recall"]),
-            _num(average["delta_time_s"]),
-        ]
-    )
-    text = format_table(["label", "number", "prec", "recall", "Δ time [s]"], rows, fmt)
-    notes = []
-    if any(not m.has_shapelet for m in ms):
-        if partial:
-            counts = ", ".join(
-                f"{m.label} in {m.no_shapelet} of {m.evaluations}" for m in ms if not m.has_shapelet
-            )
-            notes.append(
-                f"* no shapelet learned ({counts} folds): its true events there count "
-                "as false negatives"
-            )
+    return table1_data(classes, average, caption).format(fmt)
+
+
+#: Columns of Table II and their alignment.
+TABLE2_HEADER = ("train", "extrema", "cluster", "S left", "runtime [s]", "avg prec", "avg recall")
+TABLE2_ALIGN = "lllrrrr"
+
+
+def _table2_cells(row: Any) -> tuple[str, ...]:
+    from mtshapelets.candidates import PRUNING
+
+    ext, clu = PRUNING[row.pruning]
+    if row.result is None:
+        s_left = "n/a" if row.windows is None else f"n/a ({row.windows:,} windows)"
+        if row.failed:
+            runtime = "not run"
         else:
-            notes.append("* no shapelet learned: its true events count as false negatives")
-    unscored = [m for m in ms if m.unscored]
-    if unscored:
-        counts = ", ".join(f"{m.label} in {m.unscored}" for m in unscored)
-        notes.append(f"† test episodes labelled without event times were not scored ({counts})")
-    if caption:
-        notes.append(caption)
-    if notes:
-        sep = "\n\n" if fmt == "markdown" else "\n"
-        text += sep + sep.join(notes)
-    return text
+            runtime = f"n/a ({row.skipped})" if row.skipped else "n/a"
+    else:
+        s_left = f"{format_share(row.share)} ({row.candidates:,.0f})"
+        runtime = f"{row.fit_seconds:.1f}"
+    return (
+        f"{row.train_fraction:.0%}",
+        "x" if ext else "",
+        "x" if clu else "",
+        s_left,
+        runtime,
+        _num(row.precision),
+        _num(row.recall),
+    )
 
 
-def pruning_table(
-    results: Mapping[str, Any],
-    fmt: str = "text",
-    caption: str | None = None,
-) -> str:
-    """Table II: candidates, runtime and average metrics per pruning setting.
+def _not_run_notes(rows: Sequence[Any]) -> list[str]:
+    """One note per training fraction and reason for the rows that could not run."""
+    groups: dict[tuple[float, str], list[str]] = {}
+    for r in rows:
+        if r.result is None and r.failed:
+            groups.setdefault((r.train_fraction, r.skipped), []).append(r.pruning)
+    return [
+        f"Not run at {frac:.0%} training (pruning {', '.join(modes)}): {reason}"
+        for (frac, reason), modes in groups.items()
+    ]
+
+
+def table2_caption(rows: Sequence[Any]) -> str:
+    """Say how Table II was made: split, parameters, what the columns mean.
+
+    Empty when no row ran (there is nothing to describe).
+
+    Examples
+    --------
+    >>> table2_caption([])
+    ''
+    """
+    ran = [r for r in rows if r.result is not None]
+    if not ran:
+        return ""
+    params = {k: v for k, v in ran[0].result.params.items() if k != "pruning"}
+    seed = ran[0].result.split.get("seed")
+    return (
+        f"All rows of one training fraction use the same split (seed {seed}, every class in "
+        f"at least {ran[0].min_class_episodes} training episodes) and are tested on the rest. "
+        "S left: candidates that reached the BMD computation, as a share of all windows of "
+        "the positive training episodes (= no pruning); runtime: wall time of fit. "
+        "Parameters: " + ", ".join(f"{k}={v}" for k, v in params.items()) + "."
+    )
+
+
+def table2_data(rows: Sequence[Any], notes: Sequence[str] = ()) -> Table:
+    """Table II as data, from the rows of :func:`~mtshapelets.evaluation.table2.table2_rows`.
 
     Parameters
     ----------
-    results : mapping of str to CrossValidationResult
-        One result per pruning setting (``"none"``, ``"extrema"``,
-        ``"cluster"``, ``"both"`` or any name), all on the same split.
-    fmt : {"text", "markdown"}
-        Output format.
-    caption : str, optional
-        A line printed under the table.
+    rows : sequence of Table2Row
+        The rows, in the order to print.
+    notes : sequence of str
+        Lines under the table, after the reasons of the rows that could not
+        run (one note per training fraction and reason).
+
+    Returns
+    -------
+    Table
+        Columns train, extrema, cluster (``x`` where on), S left (share of
+        all windows and count of the candidates that reached Alg. 2),
+        runtime [s] (fit), avg prec, avg recall.
+
+    Examples
+    --------
+    >>> from mtshapelets.evaluation.table2 import Table2Row
+    >>> t = table2_data([Table2Row(0.1, "both", None, None, "too few episodes", failed=True)])
+    >>> t.rows[0][3:5], t.notes
+    (('n/a', 'not run'), ('Not run at 10% training (pruning both): too few episodes',))
+    """
+    cells = tuple(_table2_cells(r) for r in rows)
+    return Table(TABLE2_HEADER, cells, TABLE2_ALIGN, (*_not_run_notes(rows), *notes))
+
+
+def pruning_table(rows: Sequence[Any], fmt: str = "text", caption: str | None = None) -> str:
+    """Table II as aligned text or Markdown (:func:`table2_data`, laid out).
+
+    Parameters
+    ----------
+    rows : sequence of Table2Row
+        The rows of :func:`~mtshapelets.evaluation.table2.table2_rows`.
+    fmt, caption
+        As for :func:`metrics_table`.
 
     Returns
     -------
     str
-        Columns: pruning, S left (mean candidates per fold, and as a share of
-        the ``"none"`` row when there is one), runtime [s] (mean fit time per
-        fold), avg prec, avg recall.
+        The table; rows that could not run show ``not run``, their reason
+        is printed under the table.
 
     Examples
     --------
-    >>> class R:  # stand-in with the attributes the table reads
-    ...     def __init__(self, c, s, p, r):
-    ...         self.candidates, self.mean_fit_seconds = c, s
-    ...         self.average = {"precision": p, "recall": r}
-    >>> print(pruning_table({"none": R(1000, 9.0, .9, .95), "both": R(5, .5, .99, .97)}))
-    pruning  S left  runtime [s]  avg prec  avg recall
-    none       100%        9.000     0.900       0.950
-              1,000
-    both       0.5%        0.500     0.990       0.970
-                  5
+    >>> from mtshapelets.evaluation.table2 import Table2Row
+    >>> print(pruning_table([Table2Row(0.9, "none", 1000, None, "only with --full")]))
+    train  extrema  cluster               S left             runtime [s]  avg prec  avg recall
+    90%                      n/a (1,000 windows)  n/a (only with --full)       n/a         n/a
     """
     _check_fmt(fmt)
-    base = results["none"].candidates if "none" in results else None
-    rows = []
-    for name, r in results.items():
-        cand = f"{r.candidates:,.0f}"
-        share = None
-        if base:
-            pct = 100.0 * r.candidates / base
-            share = f"{pct:.3g}%" if pct < 100 else f"{pct:.0f}%"
-        metrics = [
-            _num(r.mean_fit_seconds),
-            _num(r.average["precision"]),
-            _num(r.average["recall"]),
-        ]
-        if share is None:
-            rows.append([name, cand, *metrics])
-        elif fmt == "markdown":
-            rows.append([name, f"{share} ({cand})", *metrics])
-        else:  # two lines per setting, like the paper
-            rows.append([name, share, *metrics])
-            rows.append(["", cand, "", "", ""])
-    text = format_table(["pruning", "S left", "runtime [s]", "avg prec", "avg recall"], rows, fmt)
-    if caption:
-        text += ("\n\n" if fmt == "markdown" else "\n") + caption
-    return text
+    return table2_data(rows, [caption] if caption else []).format(fmt)
