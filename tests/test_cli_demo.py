@@ -29,9 +29,9 @@ def small_demo(monkeypatch):
 
     monkeypatch.setattr(simulation, "simulate_wiping", simulate)
     monkeypatch.setattr(cmd_demo, "TABLE1_PARAMS", SMALL)
-    import mtshapelets.report as report
+    import mtshapelets.evaluation.table2 as table2
 
-    monkeypatch.setattr(report, "TABLE2_PARAMS", {**SMALL, "sigma_min": 0.4})
+    monkeypatch.setattr(table2, "TABLE2_PARAMS", {**SMALL, "sigma_min": 0.4})
     monkeypatch.setitem(cmd_demo.TABLE2_CHOICES, "quick", ((0.5,), ("cluster", "both"), False))
     return calls
 
@@ -85,7 +85,9 @@ def test_demo_prints_table1_and_writes_a_self_contained_report(small_demo, tmp_p
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_demo_leaves_out_table2_when_the_data_set_is_too_small(monkeypatch, tmp_path, capsys):
+def test_demo_marks_table2_rows_not_run_when_the_data_set_is_too_small(
+    monkeypatch, tmp_path, capsys
+):
     real = simulation.simulate_wiping
     monkeypatch.setattr(
         simulation,
@@ -98,8 +100,12 @@ def test_demo_leaves_out_table2_when_the_data_set_is_too_small(monkeypatch, tmp_
     captured = capsys.readouterr()
     assert rc == 0
     assert captured.err == ""  # --quiet
+    t2 = [ln for ln in captured.out.splitlines() if ln.startswith("10%")]
+    assert len(t2) == 2 and all("not run" in ln for ln in t2)
+    assert "Not run at 10% training (pruning cluster, both): train_fraction 0.1" in captured.out
     page = (out / "index.html").read_text(encoding="utf-8")
-    assert "Table II left out" in page and "<h2>Table II" not in page
+    assert '<h2 id="table2">Table II' in page and page.count(">not run</td>") == 2
+    assert "Not run at 10% training" in page
 
 
 def test_demo_refuses_an_out_path_that_is_a_file(tmp_path, capsys):

@@ -26,6 +26,20 @@ def stderr_progress(quiet: bool = False) -> Callable[[str], None] | None:
     return report
 
 
+def command_line(args: Any) -> str:
+    """Return the command line that ran (for provenance), its arguments quoted.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> command_line(argparse.Namespace(argv=["report", "my data.csv", "--out", "r"]))
+    "mtshapelets report 'my data.csv' --out r"
+    """
+    import shlex
+
+    return shlex.join(["mtshapelets", *getattr(args, "argv", [])])
+
+
 @contextlib.contextmanager
 def compile_notice(stream: TextIO | None = None) -> Iterator[dict[str, float]]:
     """Say on ``stream`` (stderr) when numba compiles instead of loading its cache.

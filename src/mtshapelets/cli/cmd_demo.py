@@ -6,8 +6,9 @@ parameters (10 folds), prints Table I, and writes the report
 (:func:`mtshapelets.report.build_report`) with every figure and, by default,
 a reduced Table II (the 10 % split with the two clustering rows, the ones
 that take seconds, not minutes; ``--table2 all`` runs the seven rows the
-paper could run, ``full`` all eight).  Ends by printing where
-``index.html`` is.
+paper could run, ``full`` all eight).  On a data set too small for a split
+the rows of that split are shown as not run, with the reason.  Ends by
+printing where ``index.html`` is.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from mtshapelets.cli._common import stderr_progress
+from mtshapelets.cli._common import command_line, stderr_progress
 from mtshapelets.cli._params import add_quiet_argument, folds_arg, nonnegative_int, positive_int
 
 HELP = "simulate the default data set, cross-validate, print Table I, write the report"
@@ -77,7 +78,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the demo; print Table I and the path of the report."""
     from mtshapelets.evaluation import cross_validate
-    from mtshapelets.report import TABLE2_PARAMS, build_report
+    from mtshapelets.evaluation.table2 import TABLE2_PARAMS
+    from mtshapelets.report import build_report
     from mtshapelets.simulation import simulate_wiping
 
     t_start = time.perf_counter()
@@ -105,37 +107,22 @@ def run(args: argparse.Namespace) -> int:
     sys.stdout.write(cv.table() + "\n")
     sys.stdout.flush()
     choice = TABLE2_CHOICES[args.table2]
+    fractions, modes, full = choice if choice is not None else ((), (), False)
     note = ""
+    if args.table2 == "quick":
+        note = (
+            "Reduced Table II of the demo: only the 10 % training split and the rows with "
+            "clustering (the others take minutes to hours; run `mtshapelets demo --table2 "
+            "all` or `mtshapelets report DATA --table2` for the seven rows, `--full` for "
+            "all eight). "
+        )
     if choice is not None:
-        from mtshapelets.evaluation.splits import train_test_indices
-
-        try:
-            for frac in choice[0]:
-                train_test_indices(dataset.labels, frac, args.seed, min_class_episodes=3)
-        except ValueError as exc:
-            choice = None
-            note = f"Table II left out: {exc}."
-            if progress:
-                progress(note)
-    if choice is not None:
-        fractions, modes, full = choice
-        if args.table2 == "quick":
-            note = (
-                "Reduced Table II of the demo: only the 10 % training split and the rows with "
-                "clustering (the others take minutes to hours; run `mtshapelets demo --table2 "
-                "all` or `mtshapelets report DATA --table2` for the seven rows, `--full` for "
-                "all eight)."
-            )
-        note = (note + " " if note else "") + "Parameters of the paper's Table II."
-    else:
-        fractions, modes, full = (), (), False
+        note += "Parameters of the paper's Table II."
     intro = [
         f"Demo on the built-in simulator: simulate_wiping(n_episodes={args.episodes}, "
         f"seed={args.seed}); simulated in {t_sim:.0f} s.",
         f"Table I and the figures use the paper's Table I parameters: {_fmt(TABLE1_PARAMS)}.",
     ]
-    if choice is None and note:
-        intro.append(note)
     rep = build_report(
         dataset,
         out,
@@ -151,12 +138,13 @@ def run(args: argparse.Namespace) -> int:
         table2_note=note,
         title="mtshapelets demo: contact events in simulated wiping",
         intro=intro,
+        command=command_line(args),
         progress=progress,
     )
     if rep.table2:
-        from mtshapelets.report import format_pruning_table
+        from mtshapelets.evaluation.tables import pruning_table
 
-        sys.stdout.write("\n" + format_pruning_table(rep.table2, "text") + "\n")
+        sys.stdout.write("\n" + pruning_table(rep.table2, "text") + "\n")
     total = time.perf_counter() - t_start
     sys.stdout.write(f"\nreport: {rep.html.resolve()}  ({total:.0f} s in all)\n")
     return 0

@@ -4,7 +4,10 @@ Writes ``DIR/index.html`` (self-contained: images embedded, opens offline),
 ``DIR/report.md`` (referencing ``DIR/figures/*.png``), ``DIR/results.json``
 and ``DIR/model.json``: the data-set summary, Table I from k-fold
 cross-validation, with ``--table2`` the pruning comparison of Table II, and
-the figures (Fig. 3-5, Fig. 6 with ``--sweep``).  Progress on stderr.
+the figures (Fig. 3-5, Fig. 6 with ``--sweep``), and the provenance (version,
+command line, SHA-256 of DATA, parameters, date).  A Table II row that cannot
+run on DATA (a training split too small for every class) is shown as not run,
+with the reason; the report is written all the same.  Progress on stderr.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import json
 import sys
 from pathlib import Path
 
-from mtshapelets.cli._common import load_dataset, stderr_progress
+from mtshapelets.cli._common import command_line, load_dataset, stderr_progress
 from mtshapelets.cli._params import (
     add_learning_arguments,
     add_quiet_argument,
@@ -112,6 +115,8 @@ def run(args: argparse.Namespace) -> int:
         sweep=sweep,
         title=args.title,
         intro=[f"Data: {args.data}."],
+        command=command_line(args),
+        data_path=args.data,
         progress=progress,
     )
     sys.stdout.write(rep.cv.table() + "\n")

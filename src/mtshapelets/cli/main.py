@@ -74,6 +74,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # for the reports' provenance
     try:
         # an interactive user is told why the first run after an install
         # pauses; logs, pipes and -q stay as they are
