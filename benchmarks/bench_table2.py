@@ -116,6 +116,13 @@ def _cells(key: tuple[float, str], res: Any) -> tuple[str, str]:
     return text, ""
 
 
+def _wanted_rows(only_rows: list[tuple[float, str]] | None, big: bool) -> list[tuple[float, str]]:
+    """The rows to run, cheapest first: ``only_rows``, or all but 90 % none unless ``big``."""
+    if only_rows is not None:
+        return [(f, p) for f in FRACTIONS for p in RUN_ORDER if (f, p) in only_rows]
+    return [(f, p) for f in FRACTIONS for p in RUN_ORDER if big or (f, p) != (0.9, "none")]
+
+
 def run(
     quick: bool = False,
     data: DataRef | None = None,
@@ -135,14 +142,7 @@ def run(
 
     data = data or dataset_file(quick)
     mce = 3 if data.source == "simulated" else 1
-    wanted = []
-    for f in FRACTIONS:
-        for p in RUN_ORDER:
-            if only_rows is not None and (f, p) not in only_rows:
-                continue
-            if (f, p) == (0.9, "none") and not (full or quick or only_rows):
-                continue
-            wanted.append((f, p))
+    wanted = _wanted_rows(only_rows, full or quick)
     results: dict[tuple[float, str], Any] = {}
     for i, (f, p) in enumerate(wanted):
         label = f"table2 {f:.0%} train, pruning={p}"
