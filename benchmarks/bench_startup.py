@@ -27,6 +27,21 @@ and one cache load.  The row "above bare numba" is the best cached run's
 ``learning`` minus the best reference: what this library adds on top.
 
 Acceptance (issue 4): a run after the first starts learning within 2 s.
+
+First run on a new data shape (issue 13): the same ``fit`` on 3-D data and
+on 6-D data (the 3-D channels and a scaled, permuted copy of them, the
+layout of a wrench), each in a fresh process
+
+* with an empty cache of its own (what a user meets on the very first run;
+  the 3-D figure is run 1 above), and
+* with a fresh cache filled only by ``mtshapelets warmup`` (run once, timed);
+  then the 3-D fit and the 6-D fit follow, neither of which has run before.
+
+Their ``learning`` is reported as a ratio to the bare-numba reference of the
+same run, and the empty-cache figure as a ratio to the after-warm-up one.
+The 6-D fits use the small parameters of ``quick`` (the kernels are the same;
+only the work is smaller).  With ``quick`` the default cache is used and the
+rows prove only the plumbing.
 """
 
 from __future__ import annotations
@@ -40,6 +55,8 @@ import threading
 import time
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from benchmarks._common import fmt_s, log, row, synthetic_dataset
 
@@ -132,6 +149,79 @@ def _spread(runs: list[dict[str, Any]]) -> str:
     return " / ".join(fmt_s(r["learning_s"]) for r in runs)
 
 
+#: parameters of the 6-D fits (and of every fit with ``quick``)
+SMALL_PARAMS = ["--sl-max", "24", "--n-lengths", "2", "--w-ext", "6"]
+
+WRENCH = ("fx", "fy", "fz", "tx", "ty", "tz")
+
+
+def six_d(ds: Any) -> Any:
+    """The 3-D data set with three more channels: a scaled copy in another order."""
+    from mtshapelets.dataset import Dataset, Episode
+
+    eps = [
+        Episode(np.hstack([ep.series, 0.05 * ep.series[:, [1, 2, 0]]]), events=ep.events,
+                name=ep.name)
+        for ep in ds
+    ]
+    return Dataset(eps, dim_names=WRENCH, rate=ds.rate)
+
+
+def _warmup_runs(
+    work: Path, csv: Path, csv6: Path, params: list[str], quick: bool
+) -> dict[str, Any]:
+    """Empty-cache 6-D fit; ``mtshapelets warmup`` on a fresh cache, then 3-D and 6-D fits."""
+    def env_for(name: str) -> dict[str, str]:
+        env = dict(os.environ)
+        if not quick:
+            env["NUMBA_CACHE_DIR"] = str(work / name)
+        return env
+
+    def fit(path: Path, env: dict[str, str], extra: list[str], tag: str) -> dict[str, Any]:
+        return time_cli_run(["fit", str(path), "-o", str(work / f"model-{tag}.json"), *extra], env)
+
+    log("startup: mtshapelets fit on 6-D data, empty cache")
+    cold6 = fit(csv6, env_for("cache-6d"), SMALL_PARAMS, "cold6")
+    warm_env = env_for("cache-warmup")
+    log("startup: mtshapelets warmup, empty cache")
+    wrun = time_cli_run(["warmup", "-q"], warm_env)
+    log("startup: first fits after the warm-up (3-D, then 6-D)")
+    after3 = fit(csv, warm_env, params, "after3")
+    after6 = fit(csv6, warm_env, SMALL_PARAMS, "after6")
+    return {"cold6": cold6, "warmup": wrun, "after3": after3, "after6": after6}
+
+
+def _ratio(a: float | None, b: float | None) -> str:
+    return "n/a" if a is None or b is None or b <= 0 else f"{a / b:.2f}x"
+
+
+def _warmup_rows(
+    w: dict[str, Any], first: dict[str, Any], bare: dict[str, Any], cache: str
+) -> list[dict[str, str]]:
+    """Rows of the first-run-on-a-new-shape block."""
+    failed = [(k, r) for k, r in w.items() if r["returncode"] != 0]
+    if failed:
+        key, r = failed[0]
+        return [row(NAME, f"first run on a new shape ({key})", _exit_text(r), status="error")]
+    ref = bare.get("learning_s") if bare.get("returncode") == 0 else None
+    rows = [
+        row(NAME, f"6-D fit, first run ({cache})",
+            f"learning {fmt_s(w['cold6']['learning_s'])}, exit {fmt_s(w['cold6']['total_s'])}"),
+        row(NAME, f"mtshapelets warmup ({cache})", f"exit {fmt_s(w['warmup']['total_s'])}"),
+    ]
+    for key, what in (("after3", "3-D"), ("after6", "6-D")):
+        r = w[key]
+        rows.append(row(
+            NAME, f"{what} fit, first run after the warm-up",
+            f"learning {fmt_s(r['learning_s'])} ({_ratio(r['learning_s'], ref)} bare numba), "
+            f"exit {fmt_s(r['total_s'])}"))
+    rows.append(row(
+        NAME, "first run: empty cache / after the warm-up (learning)",
+        f"3-D {_ratio(first['learning_s'], w['after3']['learning_s'])}, "
+        f"6-D {_ratio(w['cold6']['learning_s'], w['after6']['learning_s'])}"))
+    return rows
+
+
 def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     """Cold and cached ``mtshapelets fit`` runs and the bare-numba reference."""
     from mtshapelets.io.dbcsv import save_db_csv
@@ -139,11 +229,14 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     work = Path(tempfile.mkdtemp(prefix="mts-bench-startup-"))
     try:
         csv = work / "db.csv"
-        save_db_csv(synthetic_dataset(16, seed=1), csv)
+        csv6 = work / "db6.csv"
+        data = synthetic_dataset(16, seed=1)
+        save_db_csv(data, csv)
+        save_db_csv(six_d(data), csv6)
         env = dict(os.environ)
         cache = "default location"
         # the kernels are the same whatever the parameters; quick keeps the work tiny
-        params = ["--sl-max", "24", "--n-lengths", "2", "--w-ext", "6"] if quick else []
+        params = SMALL_PARAMS if quick else []
         if not quick:
             env["NUMBA_CACHE_DIR"] = str(work / "numba-cache")
             cache = "fresh NUMBA_CACHE_DIR"
@@ -166,13 +259,14 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
             sum(1 for _ in (work / "numba-cache").rglob("*.nbc"))
             if (work / "numba-cache").exists() else None
         )
+        warm = _warmup_runs(work, csv, csv6, params, quick)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
     second, bare_best = _best(later), _best(bare)
     figures = {"cache": cache, "first": first, "second": second, "later_runs": later,
                "cache_files": cache_files, "command": _command(), "bare_numba": bare_best,
-               "bare_numba_runs": bare}
+               "bare_numba_runs": bare, "new_shape": warm}
     rows = []
     failed = [r for r in [first, *later] if r["returncode"] != 0]
     if failed:
@@ -200,4 +294,5 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
                         f"({second['learning_s'] / bare_best['learning_s']:.2f}x)"))
     else:
         rows.append(row(NAME, "reference: bare numba", _exit_text(bare_best), status="error"))
+    rows.extend(_warmup_rows(warm, first, bare_best, cache))
     return {"figures": figures, "rows": rows}

@@ -159,6 +159,11 @@ def test_bench_startup_quick():
         r = out["figures"][key]
         assert r["returncode"] == 0, r["stderr_tail"]
         assert 0 < r["loaded_s"] <= r["learning_s"] <= r["total_s"]
+    warm = out["figures"]["new_shape"]
+    assert warm["warmup"]["returncode"] == 0, warm["warmup"]["stderr_tail"]
+    for key in ("cold6", "after3", "after6"):
+        assert 0 < warm[key]["loaded_s"] <= warm[key]["learning_s"] <= warm[key]["total_s"]
+    assert any("after the warm-up" in r["measurement"] for r in out["rows"])
 
 
 def test_run_main_quick_writes_table_and_json(tmp_path, capsys):

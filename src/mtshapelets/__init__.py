@@ -47,6 +47,7 @@ _LAZY: dict[str, str] = {
     "simulate_wiping": "mtshapelets.simulation",
     "to_motion_frame": "mtshapelets.preprocessing",
     "resample": "mtshapelets.preprocessing",
+    "warmup": "mtshapelets._warmup",
 }
 
 __all__ = sorted([*_LAZY, "__version__"])

@@ -18,6 +18,35 @@ from mtshapelets._kernels import stats as _ks
 METRICS = ("manhattan", "euclidean")
 
 
+def kernel_array(values: object, dtype: type = np.float64) -> np.ndarray:
+    """``values`` as the one array type the kernels are compiled for.
+
+    numba compiles a kernel once per argument type, and an array's type
+    includes its dtype, its layout (C, F or strided) and whether it is
+    writeable.  Every array handed to a kernel goes through here, so each
+    kernel has exactly one specialisation whatever the caller passed (float32,
+    ints, Fortran order, a strided view, a read-only buffer): C-contiguous,
+    aligned, writeable, of ``dtype``.  Copies only when ``values`` is not
+    already such an array, so a float64 C-ordered input is used as it is
+    (and results for it are unchanged).
+
+    Examples
+    --------
+    >>> a = np.asfortranarray(np.ones((3, 2), dtype=np.float32))
+    >>> b = kernel_array(a)
+    >>> b.dtype, b.flags.c_contiguous, b.flags.writeable
+    (dtype('float64'), True, True)
+    >>> c = np.zeros(4)
+    >>> kernel_array(c) is c
+    True
+    """
+    arr = np.asarray(values, dtype=dtype)
+    flags = arr.flags
+    if not (flags.c_contiguous and flags.aligned and flags.writeable):
+        arr = np.array(arr, dtype=dtype, order="C", copy=True)
+    return arr
+
+
 def check_metric(metric: str) -> bool:
     """Return True for Euclidean, False for Manhattan; raise on anything else."""
     if metric not in METRICS:
@@ -116,9 +145,9 @@ def pad_block(q: np.ndarray) -> np.ndarray:
     n = q.shape[0]
     rem = (-n) % _kd.BLOCK
     if rem == 0:
-        return np.ascontiguousarray(q)
+        return kernel_array(q)
     pad = np.repeat(q[-1:], rem, axis=0)
-    return np.ascontiguousarray(np.concatenate([q, pad], axis=0))
+    return kernel_array(np.concatenate([q, pad], axis=0))
 
 
 def znorm_candidates(values: np.ndarray, sigma_min: float) -> np.ndarray:
@@ -127,5 +156,5 @@ def znorm_candidates(values: np.ndarray, sigma_min: float) -> np.ndarray:
     out = np.empty((c, k, length))
     for i in range(c):
         for x in range(k):
-            out[i, x] = _ks.znorm_1d(np.ascontiguousarray(values[i, :, x]), sigma_min)
+            out[i, x] = _ks.znorm_1d(kernel_array(values[i, :, x]), sigma_min)
     return out

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mtshapelets._bank import SeriesBank
+from mtshapelets._bank import SeriesBank, kernel_array
 from mtshapelets._kernels import cluster as _kc
 from mtshapelets._kernels import extrema as _ke
 from mtshapelets._kernels import windows as _kw
@@ -49,7 +49,7 @@ def extrema_indices(x: np.ndarray, w_ext: int) -> np.ndarray:
     >>> extrema_indices(x, w_ext=2).tolist()
     [3, 4, 7, 8]
     """
-    x = np.ascontiguousarray(np.asarray(x, dtype=np.float64))
+    x = kernel_array(x)
     if x.ndim != 1:
         raise ValueError(f"extrema_indices expects a 1-D series, got shape {x.shape}")
     if w_ext < 1:
@@ -79,7 +79,7 @@ def leader_cluster(
     n, k, length = c.shape
     # the candidates as a bank whose windows are already z-normalised (mean 0,
     # scale 1 leave every value as it is): row x holds channel x of each in turn
-    data = np.ascontiguousarray(c.transpose(1, 0, 2).reshape(k, n * length))
+    data = kernel_array(c.transpose(1, 0, 2).reshape(k, n * length))
     nn, _ = _kc.leader_cluster(
         data,
         np.zeros_like(data),

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from mtshapelets._bank import kernel_array
 from mtshapelets._config import NJIT_FLAGS
 from mtshapelets.distance import distance_profile
 from mtshapelets.shapelet import Event, Shapelet
@@ -69,7 +70,7 @@ def relative_minima(profile: np.ndarray, order: int) -> np.ndarray:
     >>> relative_minima(np.array([3., 1., 2., 0.5, 2., 3.]), order=1)
     array([1, 3])
     """
-    d = np.ascontiguousarray(np.asarray(profile, dtype=np.float64))
+    d = kernel_array(profile)
     if d.ndim != 1:
         raise ValueError(f"profile must be 1-D, got shape {d.shape}")
     if order < 1:

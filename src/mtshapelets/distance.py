@@ -13,7 +13,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from mtshapelets._bank import SeriesBank, check_metric, check_sigma_min, znorm_candidates
+from mtshapelets._bank import (
+    SeriesBank,
+    check_metric,
+    check_sigma_min,
+    kernel_array,
+    znorm_candidates,
+)
 from mtshapelets._kernels import stats as _ks
 
 __all__ = ["bmd", "bmd_matrix", "distance_profile", "znorm"]
@@ -49,7 +55,7 @@ def znorm(window: np.ndarray, sigma_min: float) -> np.ndarray:
         raise ValueError(f"znorm expects a non-empty 1-D window, got shape {w.shape}")
     if not np.isfinite(w).all():
         raise ValueError("znorm: window contains NaN or inf")
-    return _ks.znorm_1d(np.ascontiguousarray(w), check_sigma_min(sigma_min))
+    return _ks.znorm_1d(kernel_array(w), check_sigma_min(sigma_min))
 
 
 def _check_series(series: object, what: str = "series") -> np.ndarray:
@@ -60,7 +66,7 @@ def _check_series(series: object, what: str = "series") -> np.ndarray:
         raise ValueError(f"{what} must have shape (n, D), got {np.shape(series)}")
     if not np.isfinite(arr).all():
         raise ValueError(f"{what} contains NaN or inf")
-    return np.ascontiguousarray(arr)
+    return kernel_array(arr)
 
 
 def _check_dims(dims: Sequence[int] | None, n_dims: int, k: int) -> np.ndarray:

@@ -39,7 +39,7 @@ from collections.abc import Sequence
 import numpy as np
 from numba import types
 
-from mtshapelets._bank import check_metric, check_sigma_min
+from mtshapelets._bank import check_metric, check_sigma_min, kernel_array
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import streaming as _kst
 from mtshapelets.detection import minima_order
@@ -200,7 +200,7 @@ class StreamingDetector:
             for x, dim in enumerate(s.dims):
                 cell_keys.append((length, dim))
                 # the offline path z-normalises the (already normalised) values again
-                q_parts.append(_ks.znorm_1d(np.ascontiguousarray(s.values[:, x]), sigma_min))
+                q_parts.append(_ks.znorm_1d(kernel_array(s.values[:, x]), sigma_min))
             q_off += length * len(s.dims)
             h_off += 2 * order + 1
         # the window statistics of each distinct (length, dim) are computed once
@@ -382,6 +382,7 @@ class StreamingDetector:
             )
         if arr.shape[0] == 0:
             return []
+        arr = kernel_array(arr)  # one specialisation of the kernel, whatever the layout
         cap = arr.shape[0] * len(self._shapelets)
         out_i = np.empty((cap, 3), dtype=np.int64)
         out_d = np.empty(cap)

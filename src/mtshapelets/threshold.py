@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mtshapelets._bank import kernel_array
 from mtshapelets._kernels import threshold as _kt
 
 __all__ = ["Threshold", "information_gain", "train_threshold"]
@@ -55,8 +56,8 @@ def train_threshold(distances, contains, *, tie_density: str = "positive") -> Th
     >>> bool(0.15 < t.delta < 0.9), t.info_gain, t.kind
     (True, 1.0, 'kde')
     """
-    d = np.ascontiguousarray(np.asarray(distances, dtype=np.float64))
-    y = np.ascontiguousarray(np.asarray(contains, dtype=bool))
+    d = kernel_array(distances)
+    y = kernel_array(contains, bool)
     if d.ndim != 1 or d.shape != y.shape or d.shape[0] == 0:
         raise ValueError(
             f"distances and contains must be 1-D of equal non-zero length, got {d.shape} "
@@ -66,7 +67,7 @@ def train_threshold(distances, contains, *, tie_density: str = "positive") -> Th
         raise ValueError("distances must be >= 0 (inf allowed, NaN not)")
     if tie_density not in ("positive", "negative"):
         raise ValueError(f"tie_density must be 'positive' or 'negative', got {tie_density!r}")
-    delta, gain, logd, kind = _kt.train_one(d, y, tie_density == "negative")
+    delta, gain, logd, kind = _kt.train_one(d, y, tie_density == "negative", -np.inf)
     return Threshold(float(delta), float(gain), float(np.exp(logd)), float(logd), _KINDS[int(kind)])
 
 

@@ -261,7 +261,9 @@ def profile_one(
     z = np.empty((k, length, nw))
     fill_windows(data, mean, inv, dims, o, nw, length, z)
     acc = np.empty((BLOCK, nw))
-    _block_profiles(q, 0, z, nw, euclid, acc)
+    # np.int64(0), not the literal 0, which numba would compile a second
+    # specialisation of _block_profiles (and _accumulate_block) for
+    _block_profiles(q, np.int64(0), z, nw, euclid, acc)
     out = np.empty(nw)
     for i in range(nw):
         v = acc[0, i] / cells

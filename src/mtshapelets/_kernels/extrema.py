@@ -33,14 +33,18 @@ def _mark(x: np.ndarray, order: int, sign: float, shift: int, out: np.ndarray) -
 def _mark_centres(x: np.ndarray, order: int, mark: np.ndarray) -> None:
     """Set ``mark`` at the extrema of ``x`` and (shifted by one) of ``diff(x)``."""
     n = x.shape[0]
-    _mark(x, order, 1.0, 0, mark)
-    _mark(x, order, -1.0, 0, mark)
+    # shifts as int64 values, not literals: numba compiles _mark once, not
+    # once per literal
+    none = np.int64(0)
+    one = np.int64(1)
+    _mark(x, order, 1.0, none, mark)
+    _mark(x, order, -1.0, none, mark)
     if n > 1:
         dx = np.empty(n - 1)
         for i in range(n - 1):
             dx[i] = x[i + 1] - x[i]
-        _mark(dx, order, 1.0, 1, mark)
-        _mark(dx, order, -1.0, 1, mark)
+        _mark(dx, order, 1.0, one, mark)
+        _mark(dx, order, -1.0, one, mark)
 
 
 @njit(**NJIT_FLAGS)

@@ -223,7 +223,7 @@ def _sweep_roots(uniq, m, step, pos, hp, wp, neg, hn, wn, roots, where):
     :func:`_scan`).  Writes roots to ``roots`` and the split each falls in
     (``u_s < x <= u_{s+1}``) to ``where``; returns how many.
     """
-    found = 0
+    found = np.int64(0)  # not the literal 0: one compilation of _scan, not two
     cur = uniq[0]
     gcur = _g(cur, pos, hp, wp, neg, hn, wn)
     for s in range(m - 1):
@@ -244,7 +244,7 @@ def _best_levels_roots(uniq, gains, n_split, step, pos, hp, wp, neg, hn, wn, roo
     rank = np.argsort(-gains, kind="mergesort")
     r = 0
     levels = 0
-    found = 0
+    found = np.int64(0)  # not the literal 0: one compilation of _scan, not two
     while r < n_split and levels < 3:
         level = gains[rank[r]]
         while r < n_split and gains[rank[r]] == level:
@@ -314,7 +314,7 @@ def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: f
             neg[b] = vals[i]
             b += 1
     # distinct values u_0 < ... < u_{m-1}; split k: d <= u_k, i.e. delta in (u_k, u_{k+1}]
-    m = 0
+    m = np.int64(0)  # not the literal 0: one compilation of _sweep_roots, not two
     uniq = np.empty(n_fin)
     cum_n = np.empty(n_fin)
     cum_p = np.empty(n_fin)

@@ -58,7 +58,8 @@ def compile_notice(stream: TextIO | None = None) -> Iterator[dict[str, float]]:
                 if tally["kernels"] == 0:
                     stream.write(
                         "compiling the numba kernels (first run after installing or "
-                        "upgrading: about a minute; cached for later runs) ...\n"
+                        "upgrading: about a minute; cached for later runs; "
+                        "`mtshapelets warmup` does it up front) ...\n"
                     )
                     stream.flush()
                 state["t0"] = time.perf_counter()

@@ -24,6 +24,7 @@ SUBCOMMANDS: dict[str, str] = {
     "report": "mtshapelets.cli.cmd_report",
     "sweep": "mtshapelets.cli.cmd_sweep",
     "demo": "mtshapelets.cli.cmd_demo",
+    "warmup": "mtshapelets.cli.cmd_warmup",
 }
 
 EXIT_USAGE = 2
