@@ -62,6 +62,7 @@ _LAZY: dict[str, str] = {
     "to_motion_frame": "mtshapelets.preprocessing",
     "resample": "mtshapelets.preprocessing",
     "resample_stamped": "mtshapelets.preprocessing",
+    "warmup": "mtshapelets._warmup",
 }
 
 __all__ = sorted([*_LAZY, "__version__"])
