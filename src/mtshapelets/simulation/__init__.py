@@ -13,6 +13,12 @@ and hum; the readings then go through the paper's pipeline -- motion frame
 (:func:`mtshapelets.resample`) -- and every event is labelled at the sample
 a human labeller would mark.
 
+``scenario="hard"`` makes it as hard as real recordings (speed that varies,
+a sensor that drifts and vibrates, stick-slip, tilted tables, repeated and
+close events, classes of more than one shape, unlabelled pieces in contact;
+``docs/decisions/hard-scenario.md``); ``dims=6`` adds the torques of a
+6-D wrench.
+
 Examples
 --------
 >>> import mtshapelets as mts
@@ -23,7 +29,8 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -31,13 +38,24 @@ import numpy as np
 from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.simulation.composition import plan_recordings
 from mtshapelets.simulation.episodes import Recording, simulate_recording
-from mtshapelets.simulation.scenario import DEFAULT_MIX, RECORDING_KINDS, Scenario
+from mtshapelets.simulation.scenario import (
+    DEFAULT_MIX,
+    HARD_MIX,
+    RECORDING_KINDS,
+    SCENARIOS,
+    Scenario,
+    preset,
+)
 
 __all__ = [
     "DEFAULT_MIX",
+    "DIM_NAMES",
     "EVENT_CLASSES",
+    "HARD_MIX",
     "RECORDING_KINDS",
+    "SCENARIOS",
     "Scenario",
+    "preset",
     "simulate_recordings",
     "simulate_wiping",
 ]
@@ -57,11 +75,34 @@ EVENT_CLASSES: tuple[str, ...] = (
 )
 
 
-def _scenario(scenario: Scenario | None, overrides: dict[str, Any]) -> Scenario:
-    if scenario is not None and not isinstance(scenario, Scenario):
-        raise TypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
-    base = scenario if scenario is not None else Scenario()
+#: Names of the dimensions of the simulated episodes, by ``dims``: forces in
+#: the motion frame (N), and for 6 the torques about the sensor's origin (N m).
+DIM_NAMES: Mapping[int, tuple[str, ...]] = MappingProxyType(
+    {3: ("x", "y", "z"), 6: ("fx", "fy", "fz", "tx", "ty", "tz")}
+)
+
+
+def _scenario(scenario: Scenario | str | None, overrides: dict[str, Any]) -> Scenario:
+    if isinstance(scenario, str):
+        base = preset(scenario)
+    elif scenario is None:
+        base = Scenario()
+    elif isinstance(scenario, Scenario):
+        base = scenario
+    else:
+        raise TypeError(
+            f"scenario must be a Scenario or one of {', '.join(SCENARIOS)}, "
+            f"got {type(scenario).__name__}"
+        )
     return base.replace(**overrides) if overrides else base
+
+
+def _check_dims(dims: object) -> int:
+    if isinstance(dims, bool) or dims not in DIM_NAMES:
+        raise ValueError(
+            f"dims must be 3 (forces) or 6 (forces and torques, a wrench), got {dims!r}"
+        )
+    return int(dims)  # type: ignore[call-overload]
 
 
 def _check_seed(seed: object) -> int | None:
@@ -76,7 +117,8 @@ def simulate_recordings(
     n_episodes: int = 460,
     seed: int | None = 0,
     *,
-    scenario: Scenario | None = None,
+    scenario: Scenario | str | None = None,
+    dims: int = 3,
     keep_truth: bool = False,
     progress: Callable[[int, int], None] | None = None,
     **overrides: Any,
@@ -95,6 +137,7 @@ def simulate_recordings(
     """
     sc = _scenario(scenario, overrides)
     seed = _check_seed(seed)
+    dims = _check_dims(dims)
     kinds = plan_recordings(n_episodes, sc.mix)
     # child 0 shuffles the episodes (simulate_wiping), child 1 is the robot,
     # children 2.. are the recordings
@@ -105,7 +148,12 @@ def simulate_recordings(
     for i, (kind, ss) in enumerate(zip(kinds, rec_seqs, strict=True)):
         out.append(
             simulate_recording(
-                kind, sc, np.random.default_rng(ss), mount_yaw=mount_yaw, keep_truth=keep_truth
+                kind,
+                sc,
+                np.random.default_rng(ss),
+                mount_yaw=mount_yaw,
+                keep_truth=keep_truth,
+                dims=dims,
             )
         )
         if progress is not None:
@@ -114,9 +162,11 @@ def simulate_recordings(
 
 
 def _pieces(rec: Recording, index: int, rate: float) -> list[Episode]:
-    """Return the episodes of one recording: itself, its two pieces, or its first piece."""
+    """Return the episodes of one recording: itself, its two pieces, its first or middle piece."""
     cuts = [(0, rec.series.shape[0])]
-    if rec.cut is not None:
+    if rec.keep is not None:
+        cuts = [rec.keep]
+    elif rec.cut is not None:
         cuts = [(0, rec.cut), (rec.cut, rec.series.shape[0])]
         if rec.kind.endswith("_truncated"):
             cuts = cuts[:1]
@@ -144,7 +194,8 @@ def simulate_wiping(
     n_episodes: int = 460,
     seed: int | None = 0,
     *,
-    scenario: Scenario | None = None,
+    scenario: Scenario | str | None = None,
+    dims: int = 3,
     progress: Callable[[int, int], None] | None = None,
     **overrides: Any,
 ) -> Dataset:
@@ -165,8 +216,15 @@ def simulate_wiping(
         Number of episodes.  Other sizes scale the mix of recording kinds.
     seed : int or None, default 0
         Seed of the random generator; the same seed gives the same data set.
-    scenario : Scenario, optional
-        Parameters to start from (default ``Scenario()``).
+    scenario : Scenario or {"default", "hard"}, optional
+        Parameters to start from (default ``Scenario()``), or a built-in
+        scenario by name (:func:`preset`): ``"hard"`` is as hard as real
+        recordings; its 460 episodes hold 20 unlabelled pieces in contact
+        and 20 fewer plain wipes (wipe_start 350, wipe_end 340).
+    dims : {3, 6}, default 3
+        3: forces; 6: the 6-D wrench, forces then torques (N m) about the
+        sensor's origin, the sponge's face 5--15 cm below it
+        (``Scenario.lever_arm``).  The forces are the same for both.
     progress : callable, optional
         Called as ``progress(done, total)`` after each recording.
     **overrides
@@ -177,15 +235,18 @@ def simulate_wiping(
     Returns
     -------
     Dataset
-        Episodes of shape ``(n, 3)``: forces (N) in the motion frame (x from
-        the start to the end of the wipe, z towards the table), at
-        ``scenario.rate`` (25 Hz), time stamps ``arange(n) / rate``, label
-        sets with the paper's class names and the labelled sample indices.
+        Episodes of shape ``(n, dims)``: forces (N) in the motion frame (x
+        from the start to the end of the wipe, z towards the table) and for
+        ``dims=6`` torques (N m) in the same frame, at ``scenario.rate``
+        (25 Hz), time stamps ``arange(n) / rate``, label sets with the
+        paper's class names and the labelled sample indices.  Dimension
+        names ``DIM_NAMES[dims]``.
 
     Raises
     ------
     ValueError
-        If a parameter is invalid (the message names it).
+        If a parameter is invalid or the scenario unknown (the message
+        names it).
 
     Examples
     --------
@@ -194,14 +255,18 @@ def simulate_wiping(
     {'movable_box': 4, 'wipe_end': 4, 'wipe_start': 4}
     >>> sum(1 for lab in ds.labels if not lab)
     4
+    >>> hard = simulate_wiping(n_episodes=4, seed=0, scenario="hard", dims=6)
+    >>> hard.dim_names
+    ('fx', 'fy', 'fz', 'tx', 'ty', 'tz')
     """
     sc = _scenario(scenario, overrides)
     seed = _check_seed(seed)
-    recs = simulate_recordings(n_episodes, seed, scenario=sc, progress=progress)
+    dims = _check_dims(dims)
+    recs = simulate_recordings(n_episodes, seed, scenario=sc, dims=dims, progress=progress)
     episodes: list[Episode] = []
     for i, rec in enumerate(recs):
         episodes.extend(_pieces(rec, i, sc.rate))
     order = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0]).permutation(
         len(episodes)
     )
-    return Dataset([episodes[i] for i in order], dim_names=("x", "y", "z"), rate=sc.rate)
+    return Dataset([episodes[i] for i in order], dim_names=DIM_NAMES[dims], rate=sc.rate)

@@ -59,7 +59,7 @@ def plan_recordings(n_episodes: int, mix: Mapping[str, float]) -> list[str]:
     >>> from mtshapelets.simulation.scenario import DEFAULT_MIX
     >>> kinds = plan_recordings(460, DEFAULT_MIX)
     >>> len(kinds), sum(episodes_per_recording(k) for k in kinds)
-    (400, 460)
+    (390, 460)
     >>> plan_recordings(3, {"plain": 1, "free": 1})
     ['plain', 'plain', 'free']
     """

@@ -26,16 +26,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mtshapelets.preprocessing import resample, to_motion_frame
-from mtshapelets.simulation import physics
+from mtshapelets.simulation import hardness, physics, wrench
 from mtshapelets.simulation.physics import GRAVITY
 from mtshapelets.simulation.scenario import Scenario
-from mtshapelets.simulation.sensor import SensorModel, rot_z
+from mtshapelets.simulation.sensor import SensorModel, rot_x, rot_z
 from mtshapelets.simulation.trajectory import (
     Phases,
+    Segment,
     cruise,
     hold,
     minimum_jerk,
     sample_segments,
+    time_warp,
 )
 
 __all__ = ["Recording", "RecordingTruth", "simulate_recording"]
@@ -58,6 +60,16 @@ ONSET_CUT_MARGIN = 1.6
 #: Margin (s) between a cut and the start or end of a slide: the lateral
 #: force takes a while to build up and to go away.
 SLIDE_CUT_MARGIN = 1.8
+#: Close events (hard scenario): path after motion onset before the first
+#: event, and left before the stop after the last (m).
+TIGHT_START_MARGIN = 0.03
+TIGHT_END_MARGIN = 0.025
+#: Shortest wipe of a ``plain_middle`` recording (m), and the margin (s)
+#: between its piece and the touch-down, the release and the wipe's stop.
+MIDDLE_MIN_LENGTH = 0.35
+MIDDLE_MARGIN = 1.5
+#: Shortest ``plain_middle`` piece (s).
+MIDDLE_MIN_PIECE = 2.0
 
 
 @dataclass
@@ -82,6 +94,8 @@ class Recording:
     events: dict[str, list[int]]
     cut: int | None = None
     truth: RecordingTruth | None = field(default=None, repr=False)
+    #: for a ``*_middle`` kind: the only piece kept, ``(start, stop)`` samples
+    keep: tuple[int, int] | None = None
 
 
 def base_kind(kind: str) -> str:
@@ -91,8 +105,10 @@ def base_kind(kind: str) -> str:
     --------
     >>> base_kind("screw_2_split"), base_kind("plain_truncated"), base_kind("movable_box")
     ('screw_2', 'plain', 'movable_box')
+    >>> base_kind("plain_middle")
+    'plain'
     """
-    for suffix in ("_split", "_truncated"):
+    for suffix in ("_split", "_truncated", "_middle"):
         if kind.endswith(suffix):
             return kind[: -len(suffix)]
     return kind
@@ -156,15 +172,22 @@ def _smooth(x: np.ndarray, width: int) -> np.ndarray:
     return np.convolve(np.pad(x, (width // 2, width - 1 - width // 2), mode="edge"), k, "valid")
 
 
-def _screw_spacing(kind: str, half_len: float) -> float:
+def _screw_spacing(kind: str, p: dict[str, float]) -> float:
     """Minimum distance of screws (m).
 
     At least ``SCREW_SPACING``, and far enough that a head has left the
     sponge's rear edge before the front edge catches on the next one; more
-    where the recording is cut between two screws.
+    where the recording is cut between two screws (at least two seconds of
+    wiping).  Close events (``p["tight"]``, hard scenario) keep only a
+    centimetre behind the rear edge, except where the recording is cut.
     """
-    spacing = max(SCREW_SPACING, 2 * half_len + 0.025)
-    return spacing + (0.05 if kind == "screw_2_split" else 0.0)
+    half_len = p["half_len"]
+    if kind == "screw_2_split":
+        spacing = max(SCREW_SPACING, 2 * half_len + 0.025) + 0.05
+        return max(spacing, 2.0 * p["speed"])
+    if p["tight"] > 0:
+        return 2 * half_len + 0.01
+    return max(SCREW_SPACING, 2 * half_len + 0.025)
 
 
 def _min_box_length(kind: str, sc: Scenario, speed: float) -> float:
@@ -206,21 +229,25 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
     p["a00"], p["a01"], p["a10"], p["a11"] = (float(v) for v in a.ravel())
     p["speed"] = _u(rng, sc.speed)
     p["t_acc"] = float(rng.uniform(0.3, 0.6))
+    # the fastest the wipe gets (a slow variation within it, hard scenario)
+    p["speed_max"] = p["speed"] * (1.0 + 2.0 * sc.speed_variation)
+    tight = sc.close_events > 0 and bool(rng.random() < sc.close_events)
+    p["tight"] = float(tight)
+    p["start_margin"] = start_m = TIGHT_START_MARGIN if tight else EVENT_START_MARGIN
+    p["end_margin"] = end_m = TIGHT_END_MARGIN if tight else EVENT_END_MARGIN
+    p["box_margin"] = TIGHT_START_MARGIN if tight else 0.06
 
-    spacing = _screw_spacing(full_kind, p["half_len"])
+    spacing = _screw_spacing(full_kind, p)
     need = {
-        "screw_1": EVENT_START_MARGIN + EVENT_END_MARGIN + 0.02,
-        "screw_2": EVENT_START_MARGIN + EVENT_END_MARGIN + spacing + 0.02,
-        "screw_3": EVENT_START_MARGIN + EVENT_END_MARGIN + 2 * spacing + 0.02,
-        "movable_box": 0.06 + 0.07,
+        "screw_1": start_m + end_m + 0.02,
+        "screw_2": start_m + end_m + spacing + 0.02,
+        "screw_3": start_m + end_m + 2 * spacing + 0.02,
+        "movable_box": p["box_margin"] + 0.07,
     }.get(kind, 0.0)
     if kind.startswith("slide"):
-        need = (
-            2 * p["half_len"]
-            + EVENT_START_MARGIN
-            + EVENT_END_MARGIN
-            + _min_box_length(full_kind, sc, p["speed"])
-        )
+        need = 2 * p["half_len"] + start_m + end_m + _min_box_length(full_kind, sc, p["speed_max"])
+    if full_kind == "plain_middle":
+        need = MIDDLE_MIN_LENGTH
     lo, hi = sc.wipe_length
     if kind in ("force_inc", "force_dec"):
         # short wipes: the force changes quickly (but room for a cut far from the event)
@@ -228,6 +255,8 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
     lo = min(max(lo, need), hi)
     p["wipe_length"] = length = float(rng.uniform(lo, hi)) if hi > lo else lo
 
+    heavy = kind == "movable_box" and sc.heavy_box > 0 and bool(rng.random() < sc.heavy_box)
+    box_range = sc.heavy_box_mass if heavy else sc.box_mass
     # forces: draw until the predicted sustained contact force stays under
     # MAX_FORCE (brief peaks of an impact or a catch may go above it)
     for _ in range(200):
@@ -243,7 +272,7 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
             n0 = light if kind == "force_inc" else light + dn
         n_peak = n0 + (dn if kind == "force_inc" else 0.0)
         fx_peak = max(mu_s * n0, mu_k * n_peak)
-        box_m = _u(rng, sc.box_mass)
+        box_m = _u(rng, box_range)
         box_mu = _u(rng, sc.box_friction)
         box_mus = box_mu * float(rng.uniform(1.3, 1.6))
         if kind == "movable_box":
@@ -267,10 +296,34 @@ def _draw_params(kind: str, sc: Scenario, rng: np.random.Generator) -> dict[str,
         p["slope"] = dn / (k_eff * length)
     elif kind == "force_dec":
         p["slope"] = -dn / (k_eff * length)
+    if sc.table_tilt > 0:
+        _tilt_table(p, kind, np.deg2rad(sc.table_tilt), k_eff, rng)
     return p
 
 
-def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
+def _tilt_table(
+    p: dict[str, float], kind: str, tilt: float, k_eff: float, rng: np.random.Generator
+) -> None:
+    """Tilt every table a little along and across the wipe (hard scenario).
+
+    Along the wipe the normal force then changes slowly, without a label
+    (by at most a third of its set-point over the wipe, and never above
+    ``MAX_FORCE - 1``); a ``force_inc``/``force_dec`` table keeps its own
+    slope.  Across the wipe the table normal leans sideways, so part of the
+    normal force shows in y (``cross_tilt``, rad).
+    """
+    along = float(rng.uniform(-tilt, tilt))
+    p["cross_tilt"] = float(rng.uniform(-tilt, tilt))
+    if kind in ("force_inc", "force_dec", "free"):
+        return
+    span = k_eff * p["wipe_length"]
+    cap = min(p["n0"] / 3.0, MAX_FORCE - 1.0 - p["n0"]) / span
+    p["slope"] = float(np.clip(along, -p["n0"] / 3.0 / span, max(cap, 0.0)))
+
+
+def _segments(
+    kind: str, p: dict[str, float], sc: Scenario, rng: np.random.Generator
+) -> list[Segment]:
     z0 = float(rng.uniform(0.06, 0.10))
     z_hover = float(rng.uniform(0.008, 0.02))
     z_wipe = float(rng.uniform(0.01, 0.03)) if kind == "free" else -p["depth"]
@@ -285,7 +338,7 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
     back = float(rng.uniform(0.005, 0.02))
     up = np.array([length - back, 0.0, z_up])
     high = np.array([length - back, 0.0, z0])
-    return [
+    segs = [
         hold(start, rng.uniform(0.6, 1.4), "idle"),
         minimum_jerk(start, hover, rng.uniform(0.9, 1.4), "approach"),
         cruise(hover, down, rng.uniform(0.02, 0.04), 0.15, "descend"),
@@ -297,13 +350,31 @@ def _segments(kind: str, p: dict[str, float], rng: np.random.Generator) -> list:
         minimum_jerk(high, start, rng.uniform(1.8, 2.8), "retreat"),
         hold(start, rng.uniform(0.1, 0.4), "rest"),
     ]
+    if kind == "free":
+        return segs
+    # the hard scenario: speed that varies within the wipe, a bouncing
+    # touch-down, a release that brushes the table again
+    if sc.speed_variation > 0 or sc.hesitation > 0:
+        wipe = segs[4]
+        factor = hardness.speed_factor(
+            rng, wipe.duration, p["t_acc"], sc.speed_variation, sc.hesitation
+        )
+        segs[4] = time_warp(wipe, factor)
+    if sc.bounce > 0:
+        if rng.random() < sc.bounce:
+            segs[3:3] = hardness.bounce_segments(rng, down, p["depth"])
+        if rng.random() < sc.bounce:
+            at = [s.name for s in segs].index("release") + 1
+            segs[at:at] = hardness.rebrush_segments(rng, up, p["depth"])
+    return segs
 
 
 def _environment(
     kind: str, p: dict[str, float], sc: Scenario, rng: np.random.Generator
 ) -> tuple[dict[str, float], dict[str, np.ndarray]]:
     """Kind-specific objects: movable box, screws, fixed box beside the path."""
-    spacing = _screw_spacing(kind, p["half_len"])
+    spacing = _screw_spacing(kind, p)
+    start_m, end_m = p["start_margin"], p["end_margin"]
     full_kind, kind = kind, base_kind(kind)
     length = p["wipe_length"]
     hl = p["half_len"]
@@ -316,8 +387,8 @@ def _environment(
     }  # fmt: skip
     screws = {k: np.zeros(0) for k in ("x", "dn", "k", "ride")}
     if kind == "movable_box":
-        at = float(rng.uniform(0.06, length - 0.07))  # tool position at impact
-        phi = float(rng.uniform(-0.06, 0.06))  # box face nearly square to the path
+        at = float(rng.uniform(p["box_margin"], length - 0.07))  # tool position at impact
+        phi = float(rng.uniform(-sc.box_angle, sc.box_angle))  # face nearly square to the path
         env.update(
             box_on=1.0, box_x0=at + hl, box_k=float(rng.uniform(3000.0, 8000.0)),
             box_d=float(rng.uniform(10.0, 40.0)), box_cos=np.cos(phi), box_sin=np.sin(phi),
@@ -325,8 +396,8 @@ def _environment(
         )  # fmt: skip
     elif kind.startswith("screw"):
         k = int(kind.split("_")[1])
-        slack = length - EVENT_START_MARGIN - EVENT_END_MARGIN - (k - 1) * spacing
-        at = EVENT_START_MARGIN + np.sort(rng.uniform(0, slack, k)) + spacing * np.arange(k)
+        slack = length - start_m - end_m - (k - 1) * spacing
+        at = start_m + np.sort(rng.uniform(0, slack, k)) + spacing * np.arange(k)
         h = rng.uniform(sc.screw_height[0], sc.screw_height[1], k)
         ride = rng.uniform(0.003, 0.006, k)  # foam indentation before it rides over
         # peak of the catch (N): a few newtons, more on higher heads and under more load
@@ -342,11 +413,12 @@ def _environment(
         env["screw_exit"] = float(rng.uniform(0.01, 0.02))
     elif kind.startswith("slide"):
         side = 1.0 if kind.startswith("slide_left") else -1.0
-        room = length - 2 * hl - EVENT_START_MARGIN - EVENT_END_MARGIN
+        room = length - 2 * hl - start_m - end_m
         blen = min(
-            max(_u(rng, sc.fixed_box_length), _min_box_length(full_kind, sc, p["speed"])), room
+            max(_u(rng, sc.fixed_box_length), _min_box_length(full_kind, sc, p["speed_max"])),
+            room,
         )
-        xs = EVENT_START_MARGIN + hl + float(rng.uniform(0.0, max(room - blen, 0.0)))
+        xs = start_m + hl + float(rng.uniform(0.0, max(room - blen, 0.0)))
         env.update(
             wall_on=1.0, wall_side=side, wall_y=p["half_wid"] - _u(rng, sc.slide_overlap),
             wall_xs=xs, wall_xe=xs + blen, wall_k=float(rng.uniform(4e4, 1e5)),
@@ -395,6 +467,35 @@ def _label_steps(
     return ev
 
 
+def _cut_allowed(
+    kind: str, events: dict[str, list[int]], ph: Phases, rate: float, n: int, shrink: float
+) -> np.ndarray:
+    """Return where a cut may go, with every margin times ``shrink`` (see :func:`_cut`)."""
+
+    def margin(seconds: float) -> int:
+        m = round(seconds * rate)
+        return m if shrink == 1.0 else round(m * shrink)
+
+    m = margin(CUT_MARGIN)
+    base = base_kind(kind)
+    lo = round((ph.starts["wipe"] + ONSET_CUT_MARGIN) * rate)
+    hi = round(ph.starts["stop"] * rate) - m
+    if base.startswith("slide"):
+        side = "left" if base.startswith("slide_left") else "right"
+        a, b = events[f"slide_{side}_start"][0], events[f"slide_{side}_end"][0]
+        ms = min(margin(SLIDE_CUT_MARGIN), max(m, (b - a - round(0.4 * rate)) // 2))
+        lo, hi = a + ms, b - ms
+    elif base == "screw_2":
+        lo, hi = events["fixed_screw"][0] + m, events["fixed_screw"][1] - m
+    allowed = np.zeros(n, dtype=bool)
+    allowed[max(lo, 1) : max(min(hi + 1, n - 1), 1)] = True
+    for lab, idx in events.items():
+        mm = margin(FORCE_CUT_MARGIN) if lab in ("force_inc", "force_dec") else m
+        for i in idx:
+            allowed[max(0, i - mm) : i + mm + 1] = False
+    return allowed
+
+
 def _cut(
     kind: str,
     events: dict[str, list[int]],
@@ -413,27 +514,60 @@ def _cut(
     """
     if not (kind.endswith("_split") or kind.endswith("_truncated")):
         return None
-    m = round(CUT_MARGIN * rate)
-    base = base_kind(kind)
-    lo = round((ph.starts["wipe"] + ONSET_CUT_MARGIN) * rate)
-    hi = round(ph.starts["stop"] * rate) - m
-    if base.startswith("slide"):
-        side = "left" if base.startswith("slide_left") else "right"
-        a, b = events[f"slide_{side}_start"][0], events[f"slide_{side}_end"][0]
-        ms = min(round(SLIDE_CUT_MARGIN * rate), max(m, (b - a - round(0.4 * rate)) // 2))
-        lo, hi = a + ms, b - ms
-    elif base == "screw_2":
-        lo, hi = events["fixed_screw"][0] + m, events["fixed_screw"][1] - m
-    allowed = np.zeros(n, dtype=bool)
-    allowed[max(lo, 1) : max(min(hi + 1, n - 1), 1)] = True
-    for lab, idx in events.items():
-        mm = round(FORCE_CUT_MARGIN * rate) if lab in ("force_inc", "force_dec") else m
-        for i in idx:
-            allowed[max(0, i - mm) : i + mm + 1] = False
-    choices = np.flatnonzero(allowed)
-    if choices.size == 0:
-        raise RuntimeError(f"simulator: no room to cut a {kind} recording")
-    return int(rng.choice(choices))
+    # a fast or uneven wipe (hard scenario) may leave no room with the full
+    # margins: then they shrink, down to a third
+    for shrink in (1.0, 0.75, 0.5, 0.35):
+        allowed = _cut_allowed(kind, events, ph, rate, n, shrink)
+        choices = np.flatnonzero(allowed)
+        if choices.size:
+            return int(rng.choice(choices))
+    raise RuntimeError(f"simulator: no room to cut a {kind} recording")
+
+
+def _middle(events: dict[str, list[int]], rate: float, rng: np.random.Generator) -> tuple[int, int]:
+    """Return the piece ``(start, stop)`` kept of a ``plain_middle`` recording.
+
+    It lies inside the wipe, ``MIDDLE_MARGIN`` after the touch-down and before
+    the release, and is at least ``MIDDLE_MIN_PIECE`` long where the wipe
+    has room for that.
+    """
+    m = round(MIDDLE_MARGIN * rate)
+    lo, hi = events["wipe_start"][0] + m, events["wipe_end"][0] - m
+    if hi - lo < round(rate):
+        raise RuntimeError("simulator: no room for the middle piece of a plain_middle recording")
+    length = int(rng.integers(min(round(MIDDLE_MIN_PIECE * rate), hi - lo), hi - lo + 1))
+    start = int(rng.integers(lo, hi - length + 1))
+    return start, start + length
+
+
+def _read_torques(
+    sc: Scenario,
+    sim: dict[str, np.ndarray],
+    env: dict[str, float],
+    p: dict[str, float],
+    sensor: SensorModel,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Read the torque channels (n, 3), sensor frame, physics rate, from their own ``rng``."""
+    lever = _u(rng, sc.lever_arm)
+    geo = {
+        "lever": lever,
+        "com": lever * float(rng.uniform(0.4, 0.7)),
+        "height": float(rng.uniform(0.005, 0.02)),
+        "mass": sensor.tool_mass,
+        "half_len": p["half_len"],
+        "half_wid": p["half_wid"],
+    }
+    tau = wrench.contact_torque(
+        sim["force"], sim["acc"], sim["diag"], sim["p_cmd"], sim["v_cmd"], env, geo
+    )
+    if "cross_tilt" in p:
+        tau = tau @ rot_x(p["cross_tilt"]).T
+    channels = sensor.torque_channels(rng, sc)
+    raw = channels.read(tau @ sim["to_world"].T, sim["acc"], sc.physics_rate, rng)
+    if "vibration" in sim:
+        raw += wrench.vibration_torque(sim["vibration"], geo["com"])
+    return raw
 
 
 def simulate_recording(
@@ -443,6 +577,7 @@ def simulate_recording(
     *,
     mount_yaw: float = 0.0,
     keep_truth: bool = False,
+    dims: int = 3,
 ) -> Recording:
     """Simulate one recording of ``kind`` (see ``RECORDING_KINDS``).
 
@@ -459,6 +594,10 @@ def simulate_recording(
         a property of the robot, the same for all its recordings.
     keep_truth : bool, default False
         Keep the noise-free physics (:class:`RecordingTruth`).
+    dims : {3, 6}, default 3
+        3: forces; 6: the wrench, forces then torques about the sensor's
+        origin (N m).  The torques draw from a child of ``rng``, so the
+        forces are the same for both.
 
     Returns
     -------
@@ -473,15 +612,28 @@ def simulate_recording(
     >>> sorted(rec.events), rec.series.shape[1]
     (['wipe_end', 'wipe_start'], 3)
     """
+    if dims not in (3, 6):
+        raise ValueError(f"dims must be 3 (forces) or 6 (forces and torques), got {dims!r}")
     sc = scenario
     rate = sc.physics_rate
     dt = 1.0 / rate
     p = _draw_params(kind, sc, rng)
-    segs = _segments(kind, p, rng)
+    segs = _segments(base_kind(kind), p, sc, rng)
     p_cmd, v_cmd, ph = sample_segments(segs, rate)
+    if sc.press_changes > 0 and base_kind(kind) not in ("free", "force_inc", "force_dec"):
+        # the pressing force steps up or down mid-wipe (hard scenario; a slow
+        # change of a tilted table is a class of its own and keeps its ramp)
+        window = (ph.starts["wipe"] + p["t_acc"] + 0.3, ph.starts["stop"] - 0.5)
+        top = min(1.6, (MAX_FORCE - 1.0) / max(p["n0"], 1e-9))
+        hardness.press_steps(
+            rng, p_cmd, v_cmd, rate, window, p["depth"], sc.press_changes, max_level=top
+        )
     env, screws = _environment(kind, p, sc, rng)
     gx0, gdx = -0.15, 2e-4
     tex, hgt = _texture_grids(rng, gx0, p["wipe_length"] + 0.25, gdx, sc.texture)
+    if sc.stick_slip > 0 and base_kind(kind) != "free" and rng.random() < sc.stick_slip:
+        x = gx0 + gdx * np.arange(tex.size)
+        tex = tex * hardness.stick_slip_patches(rng, x, 0.01, p["wipe_length"])
     values = {name: p.get(name, env.get(name, 0.0)) for name in physics.PARAM_NAMES}
     values.update(grid_x0=gx0, grid_dx=gdx, box_mass=p["box_mass"])
     values["box_mu_s"], values["box_mu_k"] = p["box_mu_s"], p["box_mu_k"]
@@ -497,10 +649,22 @@ def simulate_recording(
         rng, sc, wipe_yaw=wipe_yaw, sponge_angle=p["sponge_angle"], mount_yaw=mount_yaw
     )
     to_world = rot_z(wipe_yaw)
-    raw = sensor.read(force @ to_world.T, acc @ to_world.T, rate, rng)
+    contact = force
+    if "cross_tilt" in p:  # the table leans across the wipe (hard scenario)
+        contact = force @ rot_x(p["cross_tilt"]).T
+    raw = sensor.read(contact @ to_world.T, acc @ to_world.T, rate, rng)
+    sim = {"force": force, "acc": acc, "diag": diag, "p_cmd": p_cmd, "v_cmd": v_cmd}
+    sim["to_world"] = to_world
+    if sc.vibration > 0:
+        sim["vibration"] = hardness.vibration(rng, v_cmd, rate, sc.vibration)
+        raw += sim["vibration"]
     direction = to_world[:, 0]
     motion = to_motion_frame(raw, sensor.r_believed, wipe_direction=direction)
     series = resample(motion, rate, sc.rate)
+    if dims == 6:
+        raw_t = _read_torques(sc, sim, env, p, sensor, rng.spawn(1)[0])
+        motion_t = to_motion_frame(raw_t, sensor.r_believed, wipe_direction=direction)
+        series = np.hstack([series, resample(motion_t, rate, sc.rate)])
     n_out = series.shape[0]
 
     events: dict[str, list[int]] = {}
@@ -512,6 +676,7 @@ def simulate_recording(
         events[lab] = sorted(out)
 
     cut = _cut(kind, events, ph, sc.rate, n_out, rng)
+    keep = _middle(events, sc.rate, rng) if kind.endswith("_middle") else None
 
     truth = None
     if keep_truth:
@@ -519,4 +684,4 @@ def simulate_recording(
         motion_truth[:, 1] *= -1.0  # task frame (y left, z up) -> motion frame (y right, z down)
         motion_truth[:, 2] *= -1.0
         truth = RecordingTruth(rate, motion_truth, diag, p_cmd, ph, {**p, **env}, steps)
-    return Recording(kind, series, events, cut, truth)
+    return Recording(kind, series, events, cut, truth, keep)

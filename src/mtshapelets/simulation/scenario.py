@@ -4,7 +4,9 @@ A :class:`Scenario` holds ranges from which every recording draws its own
 values (uniformly), multipliers of the noise sources, and the mix of
 recording kinds.  The defaults reproduce the paper's setup (§III-A) and the
 composition of its data set (Table I); see ``docs/decisions/sim-*.md``
-for where each number comes from.
+for where each number comes from.  :func:`preset` names the two built-in
+scenarios: ``"default"`` (the paper's lab) and ``"hard"`` (as hard as real
+recordings; ``docs/decisions/hard-scenario.md``).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Any
 
-__all__ = ["DEFAULT_MIX", "RECORDING_KINDS", "Scenario"]
+__all__ = ["DEFAULT_MIX", "HARD_MIX", "RECORDING_KINDS", "SCENARIOS", "Scenario", "preset"]
 
 Range = tuple[float, float]
 
@@ -26,6 +28,7 @@ RECORDING_KINDS: Mapping[str, tuple[int, str]] = MappingProxyType(
     {
         "free": (1, "robot moves through the air above the table; no label"),
         "plain": (1, "wipe over the empty table: wipe_start, wipe_end"),
+        "plain_middle": (1, "a piece from inside a plain wipe: in contact, no label"),
         "plain_split": (2, "plain wipe cut mid-wipe: {wipe_start} and {wipe_end}"),
         "plain_truncated": (1, "first piece of a cut plain wipe: {wipe_start}"),
         "movable_box": (1, "wipe into a movable box and push it: + movable_box"),
@@ -70,6 +73,16 @@ DEFAULT_MIX: Mapping[str, int] = MappingProxyType(
     }
 )
 
+#: Recordings of the 460-episode data set of the hard scenario: the default
+#: mix with 20 of the 90 plain wipes replaced by unlabelled pieces from inside
+#: a wipe (in contact, no event).  Event counts: wipe_start 350, wipe_end
+#: 340, the other classes as in Table I; 20 free-space and 20 contact
+#: episodes without a label.
+HARD_MIX: Mapping[str, int] = MappingProxyType({**DEFAULT_MIX, "plain": 70, "plain_middle": 20})
+
+#: Names of the built-in scenarios, see :func:`preset`.
+SCENARIOS: tuple[str, ...] = ("default", "hard")
+
 # name -> (lower bound, upper bound) that a range parameter must lie in
 _RANGE_LIMITS: dict[str, Range] = {
     "speed": (0.005, 0.5),
@@ -87,6 +100,8 @@ _RANGE_LIMITS: dict[str, Range] = {
     "screw_height": (0.0005, 0.015),
     "fixed_box_length": (0.02, 0.5),
     "slide_overlap": (0.0005, 0.03),
+    "heavy_box_mass": (0.05, 5.0),
+    "lever_arm": (0.01, 0.5),
 }
 
 _SCALE_LIMITS: dict[str, Range] = {
@@ -96,6 +111,17 @@ _SCALE_LIMITS: dict[str, Range] = {
     "bias": (0.0, 10.0),
     "drift": (0.0, 1.0),
     "label_jitter": (0.0, 1.0),
+    "drift_swing": (0.0, 2.0),
+    "box_angle": (0.0, 0.5),
+    "speed_variation": (0.0, 0.5),
+    "hesitation": (0.0, 1.0),
+    "stick_slip": (0.0, 1.0),
+    "table_tilt": (0.0, 3.0),
+    "vibration": (0.0, 5.0),
+    "bounce": (0.0, 1.0),
+    "press_changes": (0.0, 1.0),
+    "close_events": (0.0, 1.0),
+    "heavy_box": (0.0, 1.0),
 }
 
 
@@ -158,6 +184,45 @@ class Scenario:
         Multiplier of the surface texture (friction and height variation).
     label_jitter : float, default 0.04
         Standard deviation of the labeller's click around the event (s).
+    drift_swing : float, default 0.08
+        Largest amplitude of the slow drift oscillation, per axis (N).
+    box_angle : float, default 0.06
+        Largest angle between the movable box's face and the square to the
+        path (rad).
+    speed_variation : float, default 0
+        Relative amplitude of a slow variation of the wiping speed *within*
+        a wipe (0: constant cruise speed).
+    hesitation : float, default 0
+        Probability that a wipe slows down to 10--35 % of its speed for a
+        moment (where the friction's static peak comes back).
+    stick_slip : float, default 0
+        Probability that a recording's table has stick-slip patches, where
+        the friction force builds up and collapses every few millimetres.
+    table_tilt : float, default 0
+        Largest tilt (degrees) of *every* table along and across the wipe
+        (a slow unlabelled change of the normal force, and cross-talk into
+        y); the tilt of ``force_inc``/``force_dec`` tables is separate.
+    vibration : float, default 0
+        Amplitude (N) of the robot's structural vibration (3--11 Hz) at a
+        tool speed of 0.1 m/s; it grows with the speed.
+    bounce : float, default 0
+        Probability that the touch-down bounces (touch, partial lift, touch
+        again) and, independently, that the release brushes the table
+        again: repeated, unlabelled contact changes.
+    press_changes : float, default 0
+        Probability that the pressing force steps up or down (by 25--50 %)
+        during the wipe, and again, independently, a second time: force
+        increases and decreases inside an episode that carry no label.
+    close_events : float, default 0
+        Probability that a recording's events sit as close to the
+        touch-down, the stop and each other as the sponge allows.
+    heavy_box : float, default 0
+        Share of movable boxes whose mass is drawn from ``heavy_box_mass``.
+    heavy_box_mass : (float, float), default (1.3, 1.9)
+        Mass of a heavy movable box (kg).
+    lever_arm : (float, float), default (0.05, 0.15)
+        Distance from the sensor's origin to the sponge's face along the
+        tool axis (m); the torques of a 6-D wrench (``dims=6``) follow from it.
     mix : mapping of str to float, default DEFAULT_MIX
         Relative number of recordings of each kind (see ``RECORDING_KINDS``).
         With the default and 460 episodes the counts are exact; for other
@@ -199,6 +264,19 @@ class Scenario:
     drift: float = 0.01
     texture: float = 1.0
     label_jitter: float = 0.04
+    drift_swing: float = 0.08
+    box_angle: float = 0.06
+    speed_variation: float = 0.0
+    hesitation: float = 0.0
+    stick_slip: float = 0.0
+    table_tilt: float = 0.0
+    vibration: float = 0.0
+    bounce: float = 0.0
+    press_changes: float = 0.0
+    close_events: float = 0.0
+    heavy_box: float = 0.0
+    heavy_box_mass: Range = (1.3, 1.9)
+    lever_arm: Range = (0.05, 0.15)
     mix: Mapping[str, float] = field(default_factory=lambda: dict(DEFAULT_MIX))
     physics_rate: float = 1000.0
     rate: float = 25.0
@@ -231,6 +309,90 @@ class Scenario:
         values["mix"] = dict(self.mix)
         values.update(changes)
         return Scenario(**values)
+
+
+def _hard_values() -> dict[str, Any]:
+    """Parameters of the hard scenario (``docs/decisions/hard-scenario.md``)."""
+    return {
+        # between episodes: speeds from slow to twice the paper's; within a
+        # wipe: a slow +-variation and, now and then, a hesitation
+        "speed": (0.03, 0.10),
+        "speed_variation": 0.2,
+        "hesitation": 0.4,
+        # tables and sponges of more kinds
+        "normal_force": (0.8, 6.5),
+        "force_rate": (0.6, 1.6),
+        "friction": (0.25, 0.8),
+        "static_friction_ratio": (1.2, 2.0),
+        "sponge_angle": (0.0, math.pi / 3),
+        "sponge_stiffness": (600.0, 3000.0),
+        "texture": 1.5,
+        "stick_slip": 0.6,
+        "table_tilt": 0.8,
+        # classes with more than one shape: light and heavy boxes, met at an
+        # angle; low and high screw heads; light and firm slides
+        "box_mass": (0.3, 1.0),
+        "heavy_box": 0.4,
+        "box_angle": 0.2,
+        "box_friction": (0.25, 0.6),
+        "screw_height": (0.0015, 0.007),
+        "fixed_box_length": (0.06, 0.25),
+        "slide_overlap": (0.002, 0.010),
+        # repeated and close events
+        "bounce": 0.55,
+        "press_changes": 0.55,
+        "close_events": 0.3,
+        # a sensor that drifts and vibrates; a less careful labeller
+        "sensor_noise": 0.35,
+        "bias": 0.3,
+        "drift": 0.03,
+        "drift_swing": 0.3,
+        "vibration": 0.3,
+        "label_jitter": 0.08,
+        # unlabelled pieces in contact
+        "mix": dict(HARD_MIX),
+    }
+
+
+def preset(name: str) -> Scenario:
+    """Return a built-in scenario by name (one of ``SCENARIOS``).
+
+    ``"default"`` is ``Scenario()``, the paper's lab.  ``"hard"`` is as hard
+    as real recordings: the speed varies within and between episodes, the
+    sensor drifts and vibrates, friction sticks and slips, every table is a
+    little tilted, events repeat or sit close together, boxes come light and
+    heavy, and 20 of the 460 episodes are unlabelled pieces in contact.
+
+    Parameters
+    ----------
+    name : str
+        ``"default"`` or ``"hard"``.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a built-in scenario (the message lists them).
+
+    Examples
+    --------
+    >>> preset("default") == Scenario()
+    True
+    >>> preset("hard").speed
+    (0.03, 0.1)
+    >>> preset("easy")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown scenario 'easy'; valid: default, hard
+    """
+    if name == "default":
+        return Scenario()
+    if name == "hard":
+        return Scenario(**_hard_values())
+    raise ValueError(f"unknown scenario {name!r}; valid: {', '.join(SCENARIOS)}")
 
 
 def _check_range(name: str, value: object, lo_lim: float, hi_lim: float) -> Range:

@@ -21,7 +21,12 @@ import numpy as np
 from mtshapelets.simulation.physics import GRAVITY
 from mtshapelets.simulation.scenario import Scenario
 
-__all__ = ["SensorModel", "rot_x", "rot_z", "small_rotation"]
+__all__ = ["TORQUE_SCALE", "SensorModel", "rot_x", "rot_z", "small_rotation"]
+
+#: Ratio (m) of a torque channel's imperfections (N m) to a force channel's
+#: (N): the ratio of rated torque to rated force of common wrist F/T sensors
+#: lies around 0.01--0.08 m.
+TORQUE_SCALE = 0.03
 
 
 def rot_z(a: float) -> np.ndarray:
@@ -131,13 +136,49 @@ class SensorModel:
             tool_mass=float(rng.uniform(0.6, 1.0)),
             offset=offset,
             drift_rate=rng.normal(0.0, scenario.drift, 3) * g,
-            drift_amp=rng.uniform(0.0, 0.08, 3) * g,
+            drift_amp=rng.uniform(0.0, scenario.drift_swing, 3) * g,
             drift_freq=rng.uniform(1 / 60, 1 / 15, 3),
             drift_phase=rng.uniform(0, 2 * np.pi, 3),
             noise_std=scenario.sensor_noise * g,
             hum_amp=float(rng.uniform(0.0, 0.05)) * g,
             hum_phase=float(rng.uniform(0, 2 * np.pi)),
             resolution=0.01 if g > 0 else 0.0,
+        )
+
+    def torque_channels(
+        self, rng: np.random.Generator, scenario: Scenario, scale: float = TORQUE_SCALE
+    ) -> SensorModel:
+        """Return the same sensor's torque channels: same frame, imperfections in N m.
+
+        A six-axis sensor's torque channels share its orientation; their
+        offset, drift, noise, hum and resolution are those of the force
+        channels times ``scale`` (m), drawn anew from ``rng``.  Inertia is
+        left to the caller (``tool_mass`` is 0).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from mtshapelets.simulation.scenario import Scenario
+        >>> s = SensorModel.draw(np.random.default_rng(0), Scenario(),
+        ...                      wipe_yaw=0.0, sponge_angle=0.0, mount_yaw=0.0)
+        >>> t = s.torque_channels(np.random.default_rng(1), Scenario())
+        >>> bool(np.array_equal(t.r_true, s.r_true)), t.tool_mass, round(t.noise_std, 6)
+        (True, 0.0, 0.0075)
+        """
+        g = scenario.noise * scale
+        return SensorModel(
+            r_true=self.r_true,
+            r_believed=self.r_believed,
+            tool_mass=0.0,
+            offset=rng.normal(0.0, scenario.bias, 3) * g,
+            drift_rate=rng.normal(0.0, scenario.drift, 3) * g,
+            drift_amp=rng.uniform(0.0, scenario.drift_swing, 3) * g,
+            drift_freq=rng.uniform(1 / 60, 1 / 15, 3),
+            drift_phase=rng.uniform(0, 2 * np.pi, 3),
+            noise_std=scenario.sensor_noise * g,
+            hum_amp=float(rng.uniform(0.0, 0.05)) * g,
+            hum_phase=float(rng.uniform(0, 2 * np.pi)),
+            resolution=self.resolution * scale,
         )
 
     def read(

@@ -16,7 +16,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Phases", "Segment", "cruise", "hold", "minimum_jerk", "sample_segments"]
+__all__ = [
+    "Phases",
+    "Segment",
+    "cruise",
+    "hold",
+    "minimum_jerk",
+    "sample_segments",
+    "time_warp",
+]
 
 Profile = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
@@ -131,6 +139,43 @@ def cruise(p0: np.ndarray, p1: np.ndarray, speed: float, t_acc: float, name: str
         return p0 + s[:, None] * u, sv[:, None] * u
 
     return Segment(T, profile, name)
+
+
+def time_warp(
+    segment: Segment, factor: Callable[[np.ndarray], np.ndarray], step: float = 1e-3
+) -> Segment:
+    """Run ``segment`` along the same path with its speed multiplied by ``factor``.
+
+    ``factor(tau) > 0`` is a function of the segment's own (nominal) time
+    ``tau``: where it is below 1 the motion slows down and takes longer, the
+    path stays the same.  Real time is ``t(tau) = integral of 1 / factor``,
+    tabulated every ``step`` seconds of nominal time.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> seg = cruise(np.zeros(3), np.array([0.3, 0.0, 0.0]), 0.05, 0.3)
+    >>> slow = time_warp(seg, lambda tau: np.full_like(tau, 0.5))
+    >>> round(slow.duration, 6)
+    12.6
+    >>> pos, vel = slow.profile(np.array([0.0, slow.duration / 2, slow.duration]))
+    >>> pos[:, 0].round(6).tolist(), vel[:, 0].round(6).tolist()
+    ([0.0, 0.15, 0.3], [0.0, 0.025, 0.0])
+    """
+    n = max(2, int(np.ceil(segment.duration / step)) + 1)
+    tau = np.linspace(0.0, segment.duration, n)
+    f = np.asarray(factor(tau), dtype=np.float64)
+    if f.shape != tau.shape or not np.all(np.isfinite(f)) or f.min() <= 0:
+        raise ValueError("time_warp: factor must give one finite positive value per time")
+    inv = 1.0 / f
+    t = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(tau))])
+
+    def profile(tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        tn = np.interp(tq, t, tau)
+        pos, vel = segment.profile(tn)
+        return pos, vel * np.interp(tn, tau, f)[:, None]
+
+    return Segment(float(t[-1]), profile, segment.name)
 
 
 def sample_segments(segments: list[Segment], rate: float) -> tuple[np.ndarray, np.ndarray, Phases]:
