@@ -54,7 +54,7 @@ def test_default_scenario_is_byte_identical_to_before(tmp_path):
     assert _digest(ds) == DEFAULT_40_SEED_3_ARRAYS
     save_db_csv(ds, tmp_path / "d.csv")
     assert hashlib.sha256((tmp_path / "d.csv").read_bytes()).hexdigest() == DEFAULT_40_SEED_3_DBCSV
-    # by name, and with every hard-scenario switch explicitly off
+    # and by name
     assert _digest(simulate_wiping(40, seed=3, scenario="default")) == DEFAULT_40_SEED_3_ARRAYS
 
 

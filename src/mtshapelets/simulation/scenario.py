@@ -327,7 +327,7 @@ def _hard_values() -> dict[str, Any]:
         "sponge_angle": (0.0, math.pi / 3),
         "sponge_stiffness": (600.0, 3000.0),
         "texture": 1.5,
-        "stick_slip": 0.6,
+        "stick_slip": 0.5,
         "table_tilt": 0.8,
         # classes with more than one shape: light and heavy boxes, met at an
         # angle; low and high screw heads; light and firm slides
@@ -339,8 +339,8 @@ def _hard_values() -> dict[str, Any]:
         "fixed_box_length": (0.06, 0.25),
         "slide_overlap": (0.002, 0.010),
         # repeated and close events
-        "bounce": 0.55,
-        "press_changes": 0.55,
+        "bounce": 0.5,
+        "press_changes": 0.45,
         "close_events": 0.3,
         # a sensor that drifts and vibrates; a less careful labeller
         "sensor_noise": 0.35,
