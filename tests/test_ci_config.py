@@ -1,8 +1,6 @@
 """CI checks itself: the passes of ``make test`` and the ruff limits cannot silently go."""
 
 import re
-import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
@@ -12,17 +10,13 @@ ROOT = Path(__file__).resolve().parent.parent
 KERNELS = "src/mtshapelets/_kernels/**"
 LIMITS = {"C901", "PLR0913"}
 
-#: Files exempt from the limits until the branch that rewrites them lands
-#: (issue 14).  Each entry must still be needed: see
-#: test_pending_exemptions_are_still_needed.
-PENDING = {
-    "src/mtshapelets/detector.py": {"PLR0913"},
-    "src/mtshapelets/model_io.py": {"C901"},
-    "src/mtshapelets/report.py": {"PLR0913"},
-    "src/mtshapelets/simulation/physics.py": {"C901", "PLR0913"},
-    "tests/test_simulation.py": {"C901"},
-    "benchmarks/bench_table2.py": {"C901"},
-    "src/mtshapelets/plotting/detection.py": {"PLR0913"},
+#: The only lines that may silence a limit: the estimator's ``__init__``
+#: (scikit-learn wants every hyperparameter as its own keyword), the
+#: simulator's numba kernel outside ``_kernels`` and its Python twin.
+NOQA_ALLOWED = {
+    ("src/mtshapelets/detector.py", "def __init__("),
+    ("src/mtshapelets/simulation/physics.py", "def integrate("),
+    ("tests/test_simulation.py", "def integrate_naive("),
 }
 
 
@@ -62,23 +56,21 @@ def test_only_the_numba_kernels_are_exempt_from_the_limits(ruff_lint):
     assert set(ignores.get(KERNELS, [])) >= LIMITS
     for pattern, codes in ignores.items():
         if pattern != KERNELS:
-            assert LIMITS & set(codes) <= PENDING.get(pattern, set()), pattern
+            assert not LIMITS & set(codes), pattern
 
 
-@pytest.mark.parametrize("path", sorted(PENDING))
-def test_pending_exemptions_are_still_needed(path, ruff_lint):
-    codes = sorted(LIMITS & set(ruff_lint.get("per-file-ignores", {}).get(path, [])))
-    if not codes:
-        return  # already removed from pyproject.toml: nothing pending
-    assert (ROOT / path).exists(), f"{path} is gone: drop its per-file-ignores"
-    res = subprocess.run(
-        [sys.executable, "-m", "ruff", "check", "--isolated", "--no-cache", "--quiet",
-         "--select", ",".join(codes), "--config", "lint.mccabe.max-complexity=15",
-         "--config", "lint.pylint.max-args=8", "--output-format", "concise", path],
-        cwd=ROOT, capture_output=True, text=True, timeout=60,
-    )  # fmt: skip
-    found = {code for code in codes if f" {code} " in res.stdout}
-    assert found == set(codes), f"{path} meets {set(codes) - found}: drop it from per-file-ignores"
+def test_limits_are_silenced_only_where_allowed():
+    found = set()
+    for folder in ("src", "tests", "benchmarks", "scripts"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            rel = path.relative_to(ROOT).as_posix()
+            if rel.startswith("src/mtshapelets/_kernels/"):
+                continue
+            for line in path.read_text(encoding="utf-8").splitlines():
+                m = re.search(r"#\s*noqa:([^#]*)", line)
+                if m and LIMITS & set(re.findall(r"[A-Z]+[0-9]+", m.group(1))):
+                    found.add((rel, line.split("(")[0].strip() + "("))
+    assert found == NOQA_ALLOWED
 
 
 def test_ci_entry_point_runs_make_test():

@@ -27,6 +27,10 @@ FIT_ARGS = ["--sl-max", "20", "--n-lengths", "1", "--w-ext", "10"]
 
 
 def _fit_on_a_terminal(data_csv, out):
+    return _on_a_terminal(["fit", str(data_csv), "-o", str(out), *FIT_ARGS])
+
+
+def _on_a_terminal(argv):
     master, slave = pty.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
     chunks: list[bytes] = []
@@ -44,7 +48,7 @@ def _fit_on_a_terminal(data_csv, out):
     reader = threading.Thread(target=drain, daemon=True)
     reader.start()
     proc = subprocess.run(
-        [sys.executable, "-m", "mtshapelets", "fit", str(data_csv), "-o", str(out), *FIT_ARGS],
+        [sys.executable, "-m", "mtshapelets", *argv],
         stdin=subprocess.DEVNULL,
         stdout=subprocess.PIPE,
         stderr=slave,
@@ -92,6 +96,20 @@ def test_fit_shows_a_bar_on_a_terminal_and_plain_lines_on_a_pipe(data_csv, tmp_p
     quiet = _fit_on_a_pipe(data_csv, tmp_path / "c.json", "-q")
     assert quiet.returncode == 0
     assert "step" not in quiet.stderr
+
+
+def test_report_shows_bars_on_a_terminal_and_plain_lines_on_a_pipe(data_csv, tmp_path):
+    argv = ["report", str(data_csv), "--folds", "2", "--sigma-min", "0.3", *FIT_ARGS]
+    proc, tty_err = _on_a_terminal([*argv, "--out", str(tmp_path / "a")])
+    assert proc.returncode == 0, tty_err
+    assert "%|" in tty_err and "fold" in tty_err
+    piped = subprocess.run(
+        [sys.executable, "-m", "mtshapelets", *argv, "--out", str(tmp_path / "b")],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert piped.returncode == 0, piped.stderr
+    assert "%|" not in piped.stderr and "\r" not in piped.stderr
+    assert any("fold 1/2" in ln for ln in piped.stderr.splitlines())
 
 
 def test_counted_lines_move_one_bar_per_name_and_others_print_above():

@@ -459,7 +459,7 @@ def _interp(grid, x0, dx, x):
     return grid[k] + (u - k) * (grid[k + 1] - grid[k])
 
 
-def integrate_naive(p_cmd, v_cmd, P, h_grid, tex, screws, dt):
+def integrate_naive(p_cmd, v_cmd, P, h_grid, tex, screws, dt):  # noqa: C901 - the kernel's twin
     """Step-by-step twin of physics.integrate with named parameters."""
     g = physics.GRAVITY
     n = len(p_cmd)

@@ -1,7 +1,8 @@
 """The hard scenario, the 6-D wrench and the default scenario kept byte for byte."""
 
-import hashlib
+import json
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,22 +22,39 @@ from mtshapelets.simulation import (
 from mtshapelets.simulation.composition import plan_recordings
 from mtshapelets.simulation.episodes import base_kind, simulate_recording
 
-# SHA-256 of simulate_wiping(n_episodes=40, seed=3), computed with the code
-# before the hard scenario and the 6-D wrench existed (commit 07c33e8)
-DEFAULT_40_SEED_3_ARRAYS = "845e1b9cf5709e96113116e6b2f19858f57bad2c0755a3bfb32678e619414977"
-DEFAULT_40_SEED_3_DBCSV = "1d3564f9aa48f344b9807d2f0c3f8c8e13377eb17d96c259971584db9f49172d"
+# Per-episode summaries of simulate_wiping(n_episodes=40, seed=3) -- lengths,
+# labels and event indices exactly, per-channel sums, sums of squares and
+# index-weighted sums of the series -- written by the code before the hard
+# scenario and the 6-D wrench existed (commit 1451b0f).  A changed draw moves
+# the sums by far more than the tolerance; a numpy or scipy upgrade that
+# changes a last bit does not (a SHA-256 of the bytes broke on one).
+DEFAULT_40_SEED_3 = Path(__file__).parent / "data" / "default_scenario_40_seed3.json"
 
 
-def _digest(ds):
-    h = hashlib.sha256()
+def _summary(ds):
+    out = []
     for ep in ds:
-        h.update(np.ascontiguousarray(ep.series, dtype="<f8").tobytes())
-        h.update(np.ascontiguousarray(ep.times, dtype="<f8").tobytes())
-        for lab in sorted(ep.events):
-            h.update(lab.encode())
-            h.update(np.asarray(ep.events[lab], dtype="<i8").tobytes())
-        h.update(b"|")
-    return h.hexdigest()
+        x = np.asarray(ep.series, dtype=float)
+        w = np.arange(1, len(x) + 1, dtype=float)
+        out.append({
+            "n": len(x),
+            "labels": sorted(ep.labels),
+            "events": {k: [int(i) for i in v] for k, v in sorted(ep.events.items())},
+            "t": [float(ep.times[0]), float(ep.times[-1])] if len(ep.times) else [],
+            "sum": x.sum(axis=0).tolist(),
+            "sq": (x * x).sum(axis=0).tolist(),
+            "wsum": (w @ x).tolist(),
+        })  # fmt: skip
+    return out
+
+
+def _assert_same_summary(got, want):
+    assert len(got) == len(want)
+    for k, (g, w) in enumerate(zip(got, want, strict=True)):
+        for key in ("n", "labels", "events"):
+            assert g[key] == w[key], (k, key)
+        for key in ("t", "sum", "sq", "wsum"):
+            np.testing.assert_allclose(g[key], w[key], rtol=1e-9, atol=1e-9, err_msg=f"{k} {key}")
 
 
 @pytest.fixture(scope="module")
@@ -49,13 +67,14 @@ def hard_ds():
 # ---------------------------------------------------------------------------
 
 
-def test_default_scenario_is_byte_identical_to_before(tmp_path):
+def test_default_scenario_is_unchanged(tmp_path):
+    want = json.loads(DEFAULT_40_SEED_3.read_text())
     ds = simulate_wiping(n_episodes=40, seed=3)
-    assert _digest(ds) == DEFAULT_40_SEED_3_ARRAYS
+    _assert_same_summary(_summary(ds), want)
+    # by name too, and through db.csv
+    _assert_same_summary(_summary(simulate_wiping(40, seed=3, scenario="default")), want)
     save_db_csv(ds, tmp_path / "d.csv")
-    assert hashlib.sha256((tmp_path / "d.csv").read_bytes()).hexdigest() == DEFAULT_40_SEED_3_DBCSV
-    # and by name
-    assert _digest(simulate_wiping(40, seed=3, scenario="default")) == DEFAULT_40_SEED_3_ARRAYS
+    _assert_same_summary(_summary(load_db_csv(tmp_path / "d.csv")), want)
 
 
 def test_presets():

@@ -120,7 +120,8 @@ class ShapeletEventDetector(ParamsMixin):
     [frozenset({'bump'}), frozenset()]
     """
 
-    def __init__(
+    # scikit-learn: every hyperparameter is an explicit keyword of __init__
+    def __init__(  # noqa: PLR0913
         self,
         *,
         sl_max: int = 50,

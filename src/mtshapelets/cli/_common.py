@@ -6,24 +6,11 @@ import contextlib
 import json
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, TextIO
 
 from mtshapelets._atomic import atomic_open
-
-
-def stderr_progress(quiet: bool = False) -> Callable[[str], None] | None:
-    """Return a callback writing time-stamped progress lines to stderr (None if quiet)."""
-    if quiet:
-        return None
-    t0 = time.perf_counter()
-
-    def report(msg: str) -> None:
-        sys.stderr.write(f"[{time.perf_counter() - t0:7.1f}s] {msg}\n")
-        sys.stderr.flush()
-
-    return report
 
 
 def command_line(args: Any) -> str:

@@ -18,8 +18,9 @@ import sys
 import time
 from pathlib import Path
 
-from mtshapelets.cli._common import command_line, stderr_progress
+from mtshapelets.cli._common import command_line
 from mtshapelets.cli._params import add_quiet_argument, folds_arg, nonnegative_int, positive_int
+from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "simulate the default data set, cross-validate, print Table I, write the report"
 
@@ -77,6 +78,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the demo; print Table I and the path of the report."""
+    with ProgressDisplay(quiet=args.quiet) as display:
+        return _run(args, display.callback)
+
+
+def _run(args: argparse.Namespace, progress) -> int:
     from mtshapelets.evaluation import cross_validate
     from mtshapelets.evaluation.table2 import TABLE2_PARAMS
     from mtshapelets.report import build_report
@@ -86,7 +92,6 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"--out is not a directory: {out}")
-    progress = stderr_progress(args.quiet)
     if progress:
         progress(f"simulating {args.episodes} wiping episodes (seed {args.seed})")
     step = max(1, args.episodes // 10)

@@ -17,7 +17,7 @@ import json
 import sys
 from pathlib import Path
 
-from mtshapelets.cli._common import command_line, load_dataset, stderr_progress
+from mtshapelets.cli._common import command_line, load_dataset
 from mtshapelets.cli._params import (
     add_learning_arguments,
     add_quiet_argument,
@@ -25,6 +25,7 @@ from mtshapelets.cli._params import (
     learning_params,
     nonnegative_int,
 )
+from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "write an HTML/Markdown report: data summary, Table I, Table II, figures"
 
@@ -74,8 +75,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the report; print where it is."""
-    from mtshapelets.report import build_report
-
     if args.full and not args.table2:
         raise ValueError("--full needs --table2")
     out = Path(args.out)
@@ -95,7 +94,13 @@ def run(args: argparse.Namespace) -> int:
                 raise ValueError(f"{args.sweep}: not valid JSON ({exc})") from None
         if not isinstance(sweep, dict) or "grid" not in sweep or "points" not in sweep:
             raise ValueError(f"{args.sweep}: not a sweep result (written by 'mtshapelets sweep')")
-    progress = stderr_progress(args.quiet)
+    with ProgressDisplay(quiet=args.quiet) as display:
+        return _build(args, out, model, sweep, display.callback)
+
+
+def _build(args: argparse.Namespace, out: Path, model, sweep, progress) -> int:
+    from mtshapelets.report import build_report
+
     dataset = load_dataset(args.data)
     if model is not None and model.n_dims_ != dataset.n_dims:
         raise ValueError(

@@ -133,7 +133,7 @@ class CrossValidationResult:
             what = f"{self.split['folds']}-fold cross-validation"
         else:
             what = f"train fraction {self.split['train_fraction']:g}"
-        params = ", ".join(f"{k}={v}" for k, v in self.params.items())
+        params = ", ".join(f"{k}={v}" for k, v in self.params.items() if _shown(k, v))
         used = [f.sigma_min for f in self.folds if f.sigma_min is not None]
         sigma = ""
         if used and self.params.get("sigma_min") is None:
@@ -152,6 +152,17 @@ class CrossValidationResult:
         return metrics_table(
             ev.classes.values(), ev.average, fmt=fmt, caption=self.describe() if caption else None
         )
+
+
+def _shown(name: str, value: Any) -> bool:
+    """Return whether the caption names a parameter (as the model JSON does).
+
+    A parameter written only when not at its default is left out at its default.
+    """
+    from mtshapelets._params import PARAMS
+
+    row = next((p for p in PARAMS if p.name == name), None)
+    return row is None or row.written(value)
 
 
 def _json_value(v: Any) -> Any:

@@ -65,7 +65,6 @@ def plot_detection(
     rate: float | None = None,
     title: str | None = None,
     path: str | os.PathLike[str] | None = None,
-    dpi: int = 110,
 ):
     """Fig. 4: the series, the shapelet at each match, the clipped distance profile.
 
@@ -96,9 +95,8 @@ def plot_detection(
     title : str, optional
         Figure title (default: the class and the counts).
     path : path-like, optional
-        Also write the figure there as PNG.
-    dpi : int, default 110
-        Resolution of the PNG.
+        Also write the figure there as PNG at 110 dpi (for another
+        resolution, ``fig.savefig(path, dpi=...)`` on the returned figure).
 
     Returns
     -------
@@ -219,7 +217,7 @@ def plot_detection(
         "truth": truth,
         "placed": placed,
     }
-    return finish(fig, data, path, dpi)
+    return finish(fig, data, path, 110)
 
 
 def _labelled_indices(

@@ -130,7 +130,7 @@ def _detections(job: FigureJob, progress: _Progress) -> list[Figure]:
         ep = ds[i]
         name = ep.name or f"episode {i}"
         p, rel = job.path(f"detection_{_slug(c)}")
-        plot_detection(
+        fig = plot_detection(
             job.model,
             ep.series,
             c,
@@ -138,9 +138,8 @@ def _detections(job: FigureJob, progress: _Progress) -> list[Figure]:
             dim_names=ds.dim_names,
             rate=ds.rate,
             title=f"Detection of {c} in {name}",
-            path=p,
-            dpi=job.dpi,
         )
+        fig.savefig(p, dpi=job.dpi, format="png")
         caption = (
             f"{name}: the shapelet at each match, the clipped distance profile, δ, "
             "detected (solid) and labelled (dashed) times."

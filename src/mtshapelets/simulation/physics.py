@@ -106,7 +106,7 @@ def _grid(grid: np.ndarray, x0: float, dx: float, x: float) -> float:
 
 
 @njit(**NJIT_FLAGS)
-def integrate(
+def integrate(  # noqa: C901, PLR0913 - a numba kernel (one loop over time steps)
     p_cmd: np.ndarray,
     v_cmd: np.ndarray,
     par: np.ndarray,
