@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import math
 import numbers
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -70,6 +70,17 @@ def _is_real(value: object) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
+def _parse(convert: Callable[[str], Any], text: str, ok: Callable[[Any], bool], what: str) -> Any:
+    """Convert a command-line ``text``; one message names ``what`` was expected."""
+    try:
+        value = convert(text)
+    except ValueError:
+        value = None
+    if value is None or not ok(value):
+        raise ValueError(f"expected {what}, got {text!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class IntRange(Domain):
     """An integer ``>= minimum`` (Python ints and numpy integers; never a bool).
@@ -98,13 +109,7 @@ class IntRange(Domain):
         return f"an integer >= {self.minimum}"
 
     def parse(self, text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise ValueError(f"expected {self._what()}, got {text!r}") from None
-        if value < self.minimum:
-            raise ValueError(f"expected {self._what()}, got {text!r}")
-        return value
+        return _parse(int, text, lambda v: v >= self.minimum, self._what())
 
     def describe(self) -> str:
         return f"int ≥ {self.minimum}"
@@ -163,13 +168,7 @@ class FloatRange(Domain):
     def parse(self, text: str) -> float:
         positive = self.strict and self.low == 0
         what = "a positive number" if positive else f"a number {self._bound()}"
-        try:
-            value = float(text)
-        except ValueError:
-            raise ValueError(f"expected {what}, got {text!r}") from None
-        if not self._ok(value):
-            raise ValueError(f"expected {what}, got {text!r}")
-        return value
+        return _parse(float, text, self._ok, what)
 
     def describe(self) -> str:
         return f"number {'>' if self.strict else '≥'} {self.low:g}"

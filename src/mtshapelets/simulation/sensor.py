@@ -15,6 +15,7 @@ real robot.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -130,18 +131,13 @@ class SensorModel:
         mass_error = rng.normal(0.0, 0.02) * g  # kg, of the gravity compensation
         residual_world = np.array([0.0, 0.0, -GRAVITY * mass_error])
         offset = rng.normal(0.0, scenario.bias, 3) * g + r_true.T @ residual_world
+        tool_mass = float(rng.uniform(0.6, 1.0))
         return cls(
             r_true=r_true,
             r_believed=r_believed,
-            tool_mass=float(rng.uniform(0.6, 1.0)),
+            tool_mass=tool_mass,
             offset=offset,
-            drift_rate=rng.normal(0.0, scenario.drift, 3) * g,
-            drift_amp=rng.uniform(0.0, scenario.drift_swing, 3) * g,
-            drift_freq=rng.uniform(1 / 60, 1 / 15, 3),
-            drift_phase=rng.uniform(0, 2 * np.pi, 3),
-            noise_std=scenario.sensor_noise * g,
-            hum_amp=float(rng.uniform(0.0, 0.05)) * g,
-            hum_phase=float(rng.uniform(0, 2 * np.pi)),
+            **_drift_and_noise(rng, scenario, g),
             resolution=0.01 if g > 0 else 0.0,
         )
 
@@ -171,13 +167,7 @@ class SensorModel:
             r_believed=self.r_believed,
             tool_mass=0.0,
             offset=rng.normal(0.0, scenario.bias, 3) * g,
-            drift_rate=rng.normal(0.0, scenario.drift, 3) * g,
-            drift_amp=rng.uniform(0.0, scenario.drift_swing, 3) * g,
-            drift_freq=rng.uniform(1 / 60, 1 / 15, 3),
-            drift_phase=rng.uniform(0, 2 * np.pi, 3),
-            noise_std=scenario.sensor_noise * g,
-            hum_amp=float(rng.uniform(0.0, 0.05)) * g,
-            hum_phase=float(rng.uniform(0, 2 * np.pi)),
+            **_drift_and_noise(rng, scenario, g),
             resolution=self.resolution * scale,
         )
 
@@ -223,3 +213,16 @@ class SensorModel:
             np.rint(f / self.resolution, out=f)
             f *= self.resolution
         return f
+
+
+def _drift_and_noise(rng: np.random.Generator, scenario: Scenario, g: float) -> dict[str, Any]:
+    """Draw a sensor's drift, noise and hum, in this order, scaled by ``g``."""
+    return {
+        "drift_rate": rng.normal(0.0, scenario.drift, 3) * g,
+        "drift_amp": rng.uniform(0.0, scenario.drift_swing, 3) * g,
+        "drift_freq": rng.uniform(1 / 60, 1 / 15, 3),
+        "drift_phase": rng.uniform(0, 2 * np.pi, 3),
+        "noise_std": scenario.sensor_noise * g,
+        "hum_amp": float(rng.uniform(0.0, 0.05)) * g,
+        "hum_phase": float(rng.uniform(0, 2 * np.pi)),
+    }
