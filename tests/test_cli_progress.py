@@ -98,18 +98,13 @@ def test_fit_shows_a_bar_on_a_terminal_and_plain_lines_on_a_pipe(data_csv, tmp_p
     assert "step" not in quiet.stderr
 
 
-def test_report_shows_bars_on_a_terminal_and_plain_lines_on_a_pipe(data_csv, tmp_path):
+def test_report_shows_bars_on_a_terminal(data_csv, tmp_path):
+    # the same ProgressDisplay as fit (its pipe and -q behaviour are tested above)
     argv = ["report", str(data_csv), "--folds", "2", "--sigma-min", "0.3", *FIT_ARGS]
     proc, tty_err = _on_a_terminal([*argv, "--out", str(tmp_path / "a")])
     assert proc.returncode == 0, tty_err
     assert "%|" in tty_err and "fold" in tty_err
-    piped = subprocess.run(
-        [sys.executable, "-m", "mtshapelets", *argv, "--out", str(tmp_path / "b")],
-        capture_output=True, text=True, timeout=300,
-    )  # fmt: skip
-    assert piped.returncode == 0, piped.stderr
-    assert "%|" not in piped.stderr and "\r" not in piped.stderr
-    assert any("fold 1/2" in ln for ln in piped.stderr.splitlines())
+    assert (tmp_path / "a" / "index.html").exists()
 
 
 def test_counted_lines_move_one_bar_per_name_and_others_print_above():
