@@ -19,6 +19,13 @@ Run ``python scripts/paper_fingerprints.py --write`` to record the reference
 (``tests/data/paper_fingerprints.json``) and ``python
 scripts/paper_fingerprints.py`` to compare against it (exit 1 on a change);
 ``tests/test_paper_exact.py`` runs the comparison in the suite.
+
+The simulated data, and so every model, depend on the last bits of numpy's
+and scipy's floating point: the reference holds the versions it was recorded
+under (``environment``), and a comparison under other versions says so and
+is not made.  After an upgrade, record the reference again *with the code
+before the change under test* (``git worktree add`` of that commit, then
+``PYTHONPATH=<worktree>/src python scripts/paper_fingerprints.py --write``).
 """
 
 from __future__ import annotations
@@ -97,12 +104,33 @@ def fingerprints(extra: dict[str, Any] | None = None) -> dict[str, Any]:
     return out
 
 
+def environment() -> dict[str, str]:
+    """Return the versions that the fingerprints depend on."""
+    import numba
+    import numpy
+    import scipy
+
+    return {
+        "python": ".".join(map(str, sys.version_info[:2])),
+        "numpy": numpy.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     """Write or compare the reference."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="record the reference")
     args = parser.parse_args(argv)
+    if not args.write:
+        recorded = json.loads(REFERENCE.read_text()).get("environment")
+        if recorded != environment():
+            print(f"paper fingerprints: recorded under {recorded}, this is {environment()}; "
+                  "record them again from the code before the change", file=sys.stderr)
+            return 2
     got = fingerprints()
+    got["environment"] = environment()
     if args.write:
         REFERENCE.parent.mkdir(parents=True, exist_ok=True)
         REFERENCE.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
