@@ -19,9 +19,11 @@ numba are loaded.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import numbers
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -35,8 +37,11 @@ __all__ = [
     "NonZeroInt",
     "Optional",
     "Param",
+    "Samples",
+    "TuneGrid",
     "param",
     "params_markdown",
+    "to_samples",
     "validate_params",
 ]
 
@@ -113,6 +118,106 @@ class IntRange(Domain):
 
     def describe(self) -> str:
         return f"int ≥ {self.minimum}"
+
+
+_SECONDS = re.compile(r"^(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?s$")
+
+
+def _seconds(value: object) -> float | None:
+    """Return the seconds of a string like ``"2s"`` or ``"0.6s"``, else ``None``."""
+    if not isinstance(value, str) or not _SECONDS.match(value):
+        return None
+    sec = float(value[:-1])
+    return sec if math.isfinite(sec) and sec > 0 else None
+
+
+@dataclass(frozen=True)
+class Samples(Domain):
+    """A length in samples (an integer ``>= minimum``) or in seconds (a string ``"2.0s"``).
+
+    Seconds are turned into samples with the data's sampling rate when
+    ``fit`` runs (:func:`to_samples`), so one setting carries across rates.
+
+    Examples
+    --------
+    >>> Samples(1).parse("2s"), Samples(1).parse("50")
+    ('2s', 50)
+    >>> Samples(1).check("sl_max", "-2s")
+    Traceback (most recent call last):
+    ...
+    ValueError: sl_max must be an integer >= 1 or seconds like "2.0s", got '-2s'
+    """
+
+    minimum: int
+
+    def check(self, name: str, value: object) -> None:
+        if isinstance(value, str) and _seconds(value) is not None:
+            return
+        if not _is_int(value) or value < self.minimum:  # type: ignore[operator]
+            raise ValueError(
+                f'{name} must be an integer >= {self.minimum} or seconds like "2.0s", '
+                f"got {value!r}"
+            )
+
+    def parse(self, text: str) -> int | str:
+        if text.endswith("s"):
+            if _seconds(text) is None:
+                raise ValueError(f"expected a positive number of seconds like 2.0s, got {text!r}")
+            return text
+        try:
+            value = int(text)
+        except ValueError:
+            value = self.minimum - 1
+        if value < self.minimum:
+            raise ValueError(
+                f"expected an integer >= {self.minimum} (samples) or seconds like 2.0s, "
+                f"got {text!r}"
+            )
+        return value
+
+    def describe(self) -> str:
+        return f'int ≥ {self.minimum} (samples) or string of seconds (`"2.0s"`)'
+
+
+def to_samples(name: str, value: int | str, rate: float | None, minimum: int = 1) -> int:
+    """Return a :class:`Samples` value in samples: seconds times ``rate``, rounded.
+
+    Parameters
+    ----------
+    name : str
+        The parameter, for the message.
+    value : int or str
+        Samples (an int) or seconds (``"2.0s"``).
+    rate : float or None
+        Sampling rate in Hz; needed only for seconds.
+    minimum : int, default 1
+        The result is at least this.
+
+    Raises
+    ------
+    ValueError
+        Seconds without a rate.
+
+    Examples
+    --------
+    >>> to_samples("sl_max", "2s", 25.0), to_samples("w_ext", "0.6s", 25.0)
+    (50, 15)
+    >>> to_samples("w_ext", 7, None)
+    7
+    >>> to_samples("sl_max", "2s", None)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: sl_max='2s' is in seconds and needs the sampling rate: fit with rate=... ...
+    """
+    sec = _seconds(value)
+    if sec is None:
+        return int(value)
+    if rate is None:
+        raise ValueError(
+            f"{name}={value!r} is in seconds and needs the sampling rate: "
+            "fit with rate=... or a Dataset"
+        )
+    return max(int(minimum), math.floor(sec * float(rate) + 0.5))
 
 
 @dataclass(frozen=True)
@@ -218,6 +323,103 @@ class Optional(Domain):
         return self.inner.choices
 
 
+#: the parameters a ``tune`` grid may vary (learning only: detection never reads them)
+TUNABLE = ("sl_max", "n_lengths", "d_max", "w_ext", "pruning")
+#: the most points a ``tune`` grid may have
+MAX_TUNE_POINTS = 64
+#: the grid of ``tune=True`` / ``"auto"`` (``docs/decisions/tuning.md``): the paper's values first
+AUTO_GRID: dict[str, list[Any]] = {"d_max": [0.5, 0.3], "w_ext": ["1s", "0.6s"]}
+
+
+@dataclass(frozen=True)
+class TuneGrid(Domain):
+    """``True``/``"auto"`` (the grid :data:`AUTO_GRID`) or a grid ``{param: [values]}``.
+
+    The parameters of a grid are those of :data:`TUNABLE`; each value is
+    checked by its own row.  On the command line a grid is
+    ``NAME=V1,V2[;NAME=V1,V2...]`` (``;`` or spaces between parameters).
+
+    Examples
+    --------
+    >>> TuneGrid().parse("d_max=0.3,0.5;w_ext=15,1s")
+    {'d_max': [0.3, 0.5], 'w_ext': [15, '1s']}
+    >>> TuneGrid().check("tune", {"metric": ["euclidean"]})
+    Traceback (most recent call last):
+    ...
+    ValueError: tune: cannot tune 'metric'; a grid varies sl_max, n_lengths, d_max, w_ext, pruning
+    """
+
+    def check(self, name: str, value: object) -> None:
+        if value is True or (isinstance(value, str) and value == "auto"):
+            return
+        if not isinstance(value, Mapping) or not value:
+            raise ValueError(
+                f'{name} must be None, True, "auto" or a grid {{param: [values]}}, got {value!r}'
+            )
+        size = 1
+        for key, values in value.items():
+            if key not in TUNABLE:
+                raise ValueError(
+                    f"{name}: cannot tune {key!r}; a grid varies {', '.join(TUNABLE)}"
+                )
+            if not isinstance(values, list | tuple) or not values:
+                raise ValueError(f"{name}: {key} needs a non-empty list of values, got {values!r}")
+            for v in values:
+                try:
+                    param(key).check(v)
+                except ValueError as exc:
+                    raise ValueError(f"{name}: {exc}") from None
+            if len({json.dumps(v) for v in values}) != len(values):
+                raise ValueError(f"{name}: {key} repeats a value in {list(values)!r}")
+            size *= len(values)
+        if size > MAX_TUNE_POINTS:
+            raise ValueError(f"{name}: the grid has {size} points, at most {MAX_TUNE_POINTS}")
+
+    def parse(self, text: str) -> Any:
+        if text == "auto":
+            return "auto"
+        grid: dict[str, list[Any]] = {}
+        for item in re.split(r"[;\s]+", text.strip()):
+            key, sep, values = item.partition("=")
+            if not sep or key not in TUNABLE or not values:
+                raise ValueError(
+                    f"expected auto or NAME=V1,V2;... with NAME one of {', '.join(TUNABLE)}, "
+                    f"got {text!r}"
+                )
+            grid[key] = [param(key).domain.parse(v) for v in values.split(",")]
+        self.check("tune", grid)
+        return grid
+
+    def describe(self) -> str:
+        return f'`true`, `"auto"` or object {{param: [values]}} ({", ".join(TUNABLE)})'
+
+
+def tune_grid(tune: object) -> dict[str, list[Any]]:
+    """Return the grid of a ``tune`` value (``True``/``"auto"``: :data:`AUTO_GRID`).
+
+    Examples
+    --------
+    >>> tune_grid("auto")
+    {'d_max': [0.5, 0.3], 'w_ext': ['1s', '0.6s']}
+    """
+    if tune is True or tune == "auto":
+        return {k: list(v) for k, v in AUTO_GRID.items()}
+    assert isinstance(tune, Mapping)
+    return {str(k): list(v) for k, v in tune.items()}
+
+
+def tune_points(tune: object) -> list[dict[str, Any]]:
+    """Every point of the grid of ``tune``, the first parameter varying slowest.
+
+    Examples
+    --------
+    >>> tune_points({"d_max": [0.5, 0.3], "n_lengths": [3]})
+    [{'d_max': 0.5, 'n_lengths': 3}, {'d_max': 0.3, 'n_lengths': 3}]
+    """
+    grid = tune_grid(tune)
+    return [dict(zip(grid, combo, strict=True)) for combo in itertools.product(*grid.values())]
+
+
 @dataclass(frozen=True)
 class Param:
     """One hyperparameter.
@@ -240,6 +442,9 @@ class Param:
         How the CLI help states the default; ``None``: ``(default <default>)``.
     json_key : str or None
         Key in the model JSON's ``params``; ``None``: the name.
+    const : object
+        Value of the command-line flag given without a value (``--tune``);
+        ``None``: the flag needs a value.
     omit_default : bool
         Leave the key out of the model JSON while the value is the default.
         Every parameter added after the first release sets it: its default
@@ -257,6 +462,7 @@ class Param:
     default_text: str | None = None
     json_key: str | None = None
     omit_default: bool = False
+    const: Any = None
 
     @property
     def key(self) -> str:
@@ -280,7 +486,14 @@ class Param:
 
 #: Every hyperparameter, in the order of ``__init__`` and of the model JSON.
 PARAMS: tuple[Param, ...] = (
-    Param("sl_max", IntRange(1), 50, "maximum shapelet length in samples", "--sl-max", "L"),
+    Param(
+        "sl_max",
+        Samples(1),
+        50,
+        "maximum shapelet length in samples, or in seconds (2.0s)",
+        "--sl-max",
+        "L",
+    ),
     Param(
         "n_lengths",
         IntRange(1),
@@ -308,9 +521,10 @@ PARAMS: tuple[Param, ...] = (
     ),
     Param(
         "w_ext",
-        IntRange(1),
+        Samples(1),
         25,
-        "window (samples on each side) of the relative extrema that place candidates (Alg. 5)",
+        "window (samples, or seconds like 1s, on each side) of the relative extrema that "
+        "place candidates (Alg. 5)",
         "--w-ext",
         "W",
     ),
@@ -360,6 +574,27 @@ PARAMS: tuple[Param, ...] = (
         "--max-subset-size",
         "K",
         default_text="default: every subset",
+        omit_default=True,
+    ),
+    Param(
+        "tune",
+        Optional(TuneGrid()),
+        None,
+        "choose pruning/length parameters by inner cross-validation on the training data "
+        '(event F1): auto, or a grid "d_max=0.3,0.5;w_ext=15,25"',
+        "--tune",
+        "GRID",
+        default_text="default: no tuning; --tune alone: auto",
+        omit_default=True,
+        const="auto",
+    ),
+    Param(
+        "tune_folds",
+        IntRange(2),
+        3,
+        "folds of the inner cross-validation of tune",
+        "--tune-folds",
+        "K",
         omit_default=True,
     ),
 )

@@ -17,7 +17,7 @@ import numpy as np
 from mtshapelets import model_io
 from mtshapelets._bank import SeriesBank, check_sigma_min
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
-from mtshapelets._params import validate_params
+from mtshapelets._params import to_samples, validate_params
 from mtshapelets._search import (
     SearchParams,
     candidate_lengths,
@@ -27,6 +27,7 @@ from mtshapelets._search import (
     search,
     search_tasks,
 )
+from mtshapelets._tuning import fit_tuned
 from mtshapelets._validation import TrainingData, check_series, refuse_ndarray_3d
 from mtshapelets.dataset import Dataset
 from mtshapelets.detection import detect_shapelet
@@ -46,8 +47,9 @@ class ShapeletEventDetector(ParamsMixin):
 
     Parameters
     ----------
-    sl_max : int, default 50
-        Longest candidate length in samples.
+    sl_max : int or str, default 50
+        Longest candidate length in samples, or in seconds (``"2.0s"``: times
+        the data's rate, rounded).
     n_lengths : int, default 3
         ``N_max``: lengths ``floor(sl_max * i / n_lengths)``, ``i = 1..n_lengths``.
     d_max : float, default 0.5
@@ -57,8 +59,8 @@ class ShapeletEventDetector(ParamsMixin):
         estimates it in :meth:`fit` as the largest std of any window of the
         shortest candidate length in the training episodes whose label set is
         empty.
-    w_ext : int, default 25
-        Order (samples on each side) of the relative extrema of Alg. 5.
+    w_ext : int or str, default 25
+        Order (samples on each side, or seconds ``"1s"``) of the extrema of Alg. 5.
     pruning : {"both", "extrema", "cluster", "none"}, default "both"
         Which candidate pruning steps run.
     metric : {"manhattan", "euclidean"}, default "manhattan"
@@ -77,6 +79,12 @@ class ShapeletEventDetector(ParamsMixin):
         Search only dimension subsets of at most this many dimensions.
         ``None``: every non-empty subset, refused above 12 dimensions (the
         count grows as ``2^D``).
+    tune : True, "auto", dict or None, default None
+        Pick pruning/length parameters by inner CV on the training Dataset (event
+        F1), then refit; ``"auto"``: d_max 0.5/0.3 x w_ext 1s/0.6s; a dict:
+        ``{param: [values]}`` (``README.md``, ``docs/decisions/tuning.md``).
+    tune_folds : int, default 3
+        Inner folds of ``tune``.
 
     Attributes
     ----------
@@ -100,6 +108,8 @@ class ShapeletEventDetector(ParamsMixin):
         Candidates there would be without any pruning.
     fit_seconds_ : float
         Wall time of the last :meth:`fit`.
+    tuned_params_, tune_scores_ : dict, list of dict, or None
+        With ``tune``: the chosen grid values, and each point's F1/precision/recall.
 
     Examples
     --------
@@ -135,6 +145,8 @@ class ShapeletEventDetector(ParamsMixin):
         tie_density: str = "positive",
         n_jobs: int | None = None,
         max_subset_size: int | None = None,
+        tune: bool | str | dict | None = None,
+        tune_folds: int = 3,
     ) -> None:
         self.sl_max = sl_max
         self.n_lengths = n_lengths
@@ -147,6 +159,8 @@ class ShapeletEventDetector(ParamsMixin):
         self.tie_density = tie_density
         self.n_jobs = n_jobs
         self.max_subset_size = max_subset_size
+        self.tune = tune
+        self.tune_folds = tune_folds
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
@@ -191,8 +205,11 @@ class ShapeletEventDetector(ParamsMixin):
         """
         t0 = time.perf_counter()
         self._validate_params()
+        if self.tune is not None:  # inner CV over the grid, then a refit (mtshapelets._tuning)
+            return fit_tuned(self, series_list, labels, rate, dim_names, progress)
         data = TrainingData.check(series_list, labels, rate, dim_names)
-        lengths = candidate_lengths(int(self.sl_max), int(self.n_lengths))
+        sl_max = to_samples("sl_max", self.sl_max, data.rate)
+        lengths = candidate_lengths(sl_max, int(self.n_lengths))
         longest = max(s.shape[0] for s in data.series)
         if longest < lengths[0]:
             raise DataError(
@@ -204,7 +221,7 @@ class ShapeletEventDetector(ParamsMixin):
         params = SearchParams(
             lengths=lengths,
             d_max=float(self.d_max),
-            w_ext=int(self.w_ext),
+            w_ext=to_samples("w_ext", self.w_ext, data.rate),
             pruning=self.pruning,
             euclid=self.metric == "euclidean",
             dens_neg=self.tie_density == "negative",
@@ -234,6 +251,7 @@ class ShapeletEventDetector(ParamsMixin):
         self.n_windows_ = found.n_windows
         self.n_train_ = len(data.series)
         self.class_counts_ = found.class_counts
+        self.tuned_params_ = self.tune_scores_ = None
         self.fit_seconds_ = time.perf_counter() - t0
         return self
 

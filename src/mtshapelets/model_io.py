@@ -12,7 +12,8 @@ Schema (version 1)::
                   "unlearned_classes": []},
      "classes": {"wipe_start": {"dims": [2], "length": 16, "values": [[...], ...],
                                 "delta": 0.41, "info_gain": 0.97, "density": 0.12,
-                                "provenance": {"episode": 17, "start": 40, ...}}}}
+                                "provenance": {"episode": 17, "start": 40, ...}}},
+     "tuning": {...}}    # only when fitted with tune (see docs/formats.md)
 
 Floats are written with ``repr`` precision, so a loaded model equals the saved
 one bit for bit.  A non-finite density (degenerate threshold) is written as
@@ -32,7 +33,8 @@ import numpy as np
 
 from mtshapelets._atomic import atomic_open
 from mtshapelets._config import MODEL_SCHEMA_VERSION
-from mtshapelets._params import PARAMS
+from mtshapelets._params import PARAMS, TuneGrid, tune_points
+from mtshapelets._tuning import tuning_to_dict
 from mtshapelets.errors import ModelError
 from mtshapelets.shapelet import Shapelet
 
@@ -61,7 +63,7 @@ def model_to_dict(det: Any) -> dict[str, Any]:
             "density": _float_out(s.density),
             "provenance": dict(s.provenance),
         }
-    return {
+    out = {
         "format": FORMAT,
         "schema_version": MODEL_SCHEMA_VERSION,
         "library_version": __version__,
@@ -81,6 +83,10 @@ def model_to_dict(det: Any) -> dict[str, Any]:
         },
         "classes": classes,
     }
+    tuning = tuning_to_dict(det)
+    if tuning is not None:  # only tuned models have it: others stay byte-identical
+        out["tuning"] = tuning
+    return out
 
 
 def save_model(det, path: str | PathLike[str]) -> None:
@@ -206,6 +212,31 @@ def _read_training(det: Any, training: Any, where: str) -> None:
     det.unlearned_classes_ = tuple(str(v) for v in unlearned)
 
 
+def _read_tuning(det: Any, data: dict, where: str) -> None:
+    """Set ``tuned_params_``, ``tune_scores_`` and ``tune_grid_`` from ``tuning`` (if any)."""
+    det.tuned_params_ = det.tune_scores_ = None
+    tuning = data.get("tuning")
+    if tuning is None:
+        return
+    w = f"{where}: tuning"
+    grid = _get(tuning, "grid", w)
+    try:
+        TuneGrid().check("tuning: grid", grid)
+    except ValueError as exc:
+        raise ModelError(f"{where}: {exc}") from None
+    chosen = _get(tuning, "chosen", w)
+    if chosen not in tune_points(grid):
+        raise ModelError(f"{w}: chosen {chosen!r} is not a point of the grid")
+    scores = _get(tuning, "scores", w)
+    if not isinstance(scores, list) or len(scores) != len(tune_points(grid)):
+        raise ModelError(f"{w}: 'scores' must be a list with one object per grid point")
+    if not all(isinstance(v, dict) for v in scores):
+        raise ModelError(f"{w}: every entry of 'scores' must be an object")
+    det.tune_grid_ = {k: list(v) for k, v in grid.items()}
+    det.tuned_params_ = dict(chosen)
+    det.tune_scores_ = [dict(v) for v in scores]
+
+
 def _read_rate(data: dict, where: str) -> float | None:
     rate = data.get("rate")
     if rate is None:
@@ -277,6 +308,7 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
     det.dim_names_ = _read_dim_names(data, n_dims, where)
     det.lengths_ = lengths
     _read_training(det, training, where)
+    _read_tuning(det, data, where)
     return det
 
 

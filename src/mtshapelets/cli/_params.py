@@ -81,6 +81,8 @@ def add_learning_arguments(parser: argparse.ArgumentParser) -> None:
     >>> add_learning_arguments(p)
     >>> learning_params(p.parse_args(["--sl-max", "40", "--pruning", "none"]))
     {'sl_max': 40, 'pruning': 'none'}
+    >>> learning_params(p.parse_args(["--sl-max", "1.6s", "--tune"]))
+    {'sl_max': '1.6s', 'tune': 'auto'}
     """
     g = parser.add_argument_group("learning parameters (default: the detector's defaults)")
     for p in PARAMS:
@@ -89,6 +91,16 @@ def add_learning_arguments(parser: argparse.ArgumentParser) -> None:
         choices = p.domain.choices
         if choices is not None:
             g.add_argument(p.flag, dest=p.name, choices=choices, help=p.cli_help())
+        elif p.const is not None:  # the flag alone means p.const (--tune: auto)
+            g.add_argument(
+                p.flag,
+                dest=p.name,
+                nargs="?",
+                const=p.const,
+                type=arg_type(p.domain),
+                metavar=p.metavar,
+                help=p.cli_help(),
+            )
         else:
             g.add_argument(
                 p.flag, dest=p.name, type=arg_type(p.domain), metavar=p.metavar, help=p.cli_help()

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from mtshapelets._tuning import needs_dataset
 from mtshapelets.errors import MtsError
 from mtshapelets.evaluation.metrics import (
     ClassMetrics,
@@ -49,6 +50,9 @@ class FoldResult:
         The ``sigma_min`` the fitted detector used (``det.sigma_min_``).
     evaluation : EvaluationResult
         Detection metrics on the test episodes.
+    tuned : dict or None
+        With ``tune``: the grid values the fold's inner cross-validation chose
+        (``det.tuned_params_``), else ``None``.
     """
 
     index: int
@@ -58,6 +62,7 @@ class FoldResult:
     n_candidates: int
     sigma_min: float | None
     evaluation: EvaluationResult
+    tuned: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -116,9 +121,10 @@ class CrossValidationResult:
         ``events``, ``tp``, ``fp``, ``fn``, ``precision``, ``recall``,
         ``delta_time_s``) and ``average`` (``precision``, ``recall``,
         ``delta_time_s``).  Undefined values are ``None`` (JSON ``null``).
+        With ``tune``, also ``tuned``: the grid values each fold chose.
         """
         ev = self.evaluation.to_dict()
-        return {
+        out = {
             "params": dict(self.params),
             "split": dict(self.split),
             "fit_seconds": [float(s) for s in self.fit_seconds],
@@ -126,6 +132,9 @@ class CrossValidationResult:
             "classes": ev["classes"],
             "average": ev["average"],
         }
+        if any(f.tuned is not None for f in self.folds):
+            out["tuned"] = [f.tuned for f in self.folds]
+        return out
 
     def describe(self) -> str:
         """One line saying what was run: split, fit time, candidates, parameters."""
@@ -202,9 +211,13 @@ def _run_fold(
     train_ds = dataset.subset(train)
     test_ds = dataset.subset(test)
     det = factory(**params)
+    used = det.get_params() if hasattr(det, "get_params") else dict(params)
     t0 = time.perf_counter()
     try:
-        det.fit(train_ds.series, train_ds.labels)
+        if needs_dataset(used):  # tuning scores by event times; seconds need the rate
+            det.fit(train_ds)
+        else:
+            det.fit(train_ds.series, train_ds.labels)
     except (MtsError, ValueError) as exc:
         raise _with_context(exc, where) from exc
     fit_seconds = time.perf_counter() - t0
@@ -218,8 +231,8 @@ def _run_fold(
         n_candidates=int(det.n_candidates_),
         sigma_min=None if sigma is None else float(sigma),
         evaluation=evaluation,
+        tuned=getattr(det, "tuned_params_", None),
     )
-    used = det.get_params() if hasattr(det, "get_params") else dict(params)
     return fold, used
 
 
@@ -371,10 +384,15 @@ def cross_validate(
                 f"{fold.n_candidates} candidates, {len(fold.train)} train / "
                 f"{len(fold.test)} test episodes, avg prec {_fmt(ev.average['precision'])} "
                 f"recall {_fmt(ev.average['recall'])}"
+                + (f", tuned {_shown(fold.tuned)}" if fold.tuned else "")
             )
     assert used is not None  # there is always at least one fold
     clean = {k: _json_value(v) for k, v in used.items() if k not in _EXECUTION_PARAMS}
     return CrossValidationResult(params=clean, split=split, folds=tuple(results))
+
+
+def _shown(values: Mapping[str, Any]) -> str:
+    return " ".join(f"{k}={v}" for k, v in values.items())
 
 
 def _fmt(x: float) -> str:

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mtshapelets.errors import DataError
-from mtshapelets.evaluation.matching import match_events
+from mtshapelets._matching import match_events
 
 __all__ = [
     "ClassMetrics",

@@ -1,0 +1,333 @@
+"""Choosing pruning and length parameters by inner cross-validation (``tune``).
+
+:meth:`ShapeletEventDetector.fit <mtshapelets.ShapeletEventDetector.fit>`
+with ``tune`` set hands over to :func:`fit_tuned`: every point of the grid
+(:func:`mtshapelets._params.tune_points`) is fitted on the training part of
+each of ``tune_folds`` stratified inner folds of the *training data only* and
+scored on the inner test part by the class-averaged event F1 of its
+detections (Alg. 7 matching, :mod:`mtshapelets._matching`; counts pooled over
+the inner folds, one F1 per class, the unweighted mean over classes).  The
+best point (the earlier one on a tie) is refitted on all training data, and
+its learned state becomes the estimator's, together with ``tuned_params_``
+(the chosen grid values) and ``tune_scores_`` (every point's scores).
+
+Because the choice sees the training data only, an outer evaluation
+(``evaluate --tune``, :func:`mtshapelets.evaluation.cross_validate`) that fits
+one detector per outer fold reports nested, honest numbers.
+
+The inner folds are drawn with ``numpy.random.default_rng(INNER_SEED)``;
+event times are used to score the grid points, never to learn a shapelet.
+This module is core: it imports nothing above the estimator.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from mtshapelets._matching import match_events
+from mtshapelets._params import tune_grid, tune_points
+from mtshapelets._validation import TrainingData
+from mtshapelets.dataset import Dataset
+from mtshapelets.errors import DataError, MtsError
+
+__all__ = [
+    "INNER_SEED",
+    "best_point",
+    "class_scores",
+    "event_counts",
+    "fit_tuned",
+    "needs_dataset",
+    "stratified_folds",
+    "tuning_to_dict",
+]
+
+#: seed of the inner folds' shuffle
+INNER_SEED = 0
+
+_SECONDS_PARAMS = ("sl_max", "w_ext")
+
+
+def needs_dataset(params: Mapping[str, Any]) -> bool:
+    """Whether ``fit`` with ``params`` needs the whole Dataset, not only series and labels.
+
+    Tuning scores by event times and lengths in seconds need the rate; an
+    evaluation that fits one detector per fold gives such a detector its
+    fold's :class:`~mtshapelets.Dataset` (others keep getting series and
+    label sets, so their models are unchanged).
+
+    Examples
+    --------
+    >>> needs_dataset({"d_max": 0.3}), needs_dataset({"sl_max": "2s"})
+    (False, True)
+    >>> needs_dataset({"tune": "auto"})
+    True
+    """
+    if params.get("tune") is not None:
+        return True
+    return any(isinstance(params.get(name), str) for name in _SECONDS_PARAMS)
+
+
+def stratified_folds(label_sets: Sequence[Iterable[str]], k: int, seed: int) -> list[np.ndarray]:
+    """Split episodes into ``k`` test folds, each class spread over the folds.
+
+    The episodes are shuffled with ``numpy.random.default_rng(seed)``; each
+    episode belongs to the stratum of its rarest class (episodes without a
+    label form one more stratum), and the strata, rarest first, are dealt
+    round robin over the folds, so fold sizes differ by at most one and a
+    class with at least ``k`` episodes is in every inner training part.
+
+    Parameters
+    ----------
+    label_sets : sequence of iterables of str
+        The label set of each episode.
+    k : int
+        Number of folds, ``2 <= k <= len(label_sets)``.
+    seed : int
+        Seed of the shuffle.
+
+    Returns
+    -------
+    list of ndarray
+        Sorted test indices of each fold; every episode is in exactly one.
+
+    Examples
+    --------
+    >>> labels = [{"a"}, {"a"}, {"b"}, {"b"}, set(), set()]
+    >>> folds = stratified_folds(labels, 2, seed=0)
+    >>> [sorted(min(labels[i], default="-") for i in f) for f in folds]
+    [['-', 'a', 'b'], ['-', 'a', 'b']]
+    """
+    sets = [frozenset(s) for s in label_sets]
+    n = len(sets)
+    if not 2 <= k <= n:
+        raise DataError(f"tune: cannot split {n} training episodes into {k} inner folds")
+    count: dict[str, int] = {}
+    for s in sets:
+        for c in s:
+            count[c] = count.get(c, 0) + 1
+    perm = np.random.default_rng(seed).permutation(n)
+
+    def stratum(i: int) -> tuple[int, str]:
+        s = sets[i]
+        if not s:
+            return (n + 1, "")
+        return min((count[c], c) for c in s)
+
+    order = sorted(perm.tolist(), key=stratum)  # stable: shuffled within a stratum
+    folds: list[list[int]] = [[] for _ in range(k)]
+    for j, i in enumerate(order):
+        folds[j % k].append(int(i))
+    return [np.array(sorted(f), dtype=np.int64) for f in folds]
+
+
+def event_counts(det: Any, dataset: Dataset) -> dict[str, list[int]]:
+    """``label -> [tp, fp, fn]`` of a fitted detector's events on ``dataset`` (Alg. 7).
+
+    As in :mod:`mtshapelets.evaluation`: the matching window is the class's
+    shapelet length, a class without a shapelet counts its events as false
+    negatives, and an episode labelled with a class but without event times
+    for it is not scored for that class.
+
+    Examples
+    --------
+    >>> from mtshapelets.dataset import Episode
+    >>> from mtshapelets.shapelet import Event
+    >>> class Fixed:  # a stand-in that always detects "push" at sample 50
+    ...     shapelets_ = {"push": type("S", (), {"length": 16})()}
+    ...     def detect(self, series):
+    ...         return [Event("push", 50, 0.0)]
+    >>> ds = Dataset([Episode(np.zeros((100, 3)), events={"push": [55]}),
+    ...               Episode(np.zeros((100, 3)))])
+    >>> event_counts(Fixed(), ds)
+    {'push': [1, 1, 0]}
+    """
+    windows = {label: int(s.length) for label, s in det.shapelets_.items()}
+    labels = set(windows)
+    for ep in dataset:
+        labels |= set(ep.labels)
+    out = {label: [0, 0, 0] for label in sorted(labels)}
+    for ep in dataset:
+        found: dict[str, list[int]] = {}
+        for ev in det.detect(ep.series):
+            found.setdefault(ev.label, []).append(ev.index)
+        for label, c in out.items():
+            if label in ep.labels and label not in ep.events:
+                continue  # labelled, but when is unknown
+            true = ep.events.get(label, [])
+            if label not in windows:
+                c[2] += len(true)
+                continue
+            m = match_events(found.get(label, []), true, windows[label])
+            c[0] += m.tp
+            c[1] += m.fp
+            c[2] += m.fn
+    return out
+
+
+def _mean(values: list[float]) -> float:
+    vals = [v for v in values if not math.isnan(v)]
+    return math.fsum(vals) / len(vals) if vals else math.nan
+
+
+def class_scores(counts: Mapping[str, Sequence[int]]) -> dict[str, float]:
+    """Class-averaged F1, precision and recall of ``label -> (tp, fp, fn)`` counts.
+
+    Per class ``F1 = 2 TP / (2 TP + FP + FN)``; a class without events and
+    without predictions has no F1 and is left out of the means, as are
+    undefined precisions (no prediction) and recalls (no event).
+
+    Examples
+    --------
+    >>> class_scores({"a": (9, 1, 0), "b": (1, 0, 1)})
+    {'f1': 0.8070175438596491, 'precision': 0.95, 'recall': 0.75}
+    """
+    f1, prec, rec = [], [], []
+    for tp, fp, fn in counts.values():
+        f1.append(2 * tp / (2 * tp + fp + fn) if tp + fp + fn else math.nan)
+        prec.append(tp / (tp + fp) if tp + fp else math.nan)
+        rec.append(tp / (tp + fn) if tp + fn else math.nan)
+    return {"f1": _mean(f1), "precision": _mean(prec), "recall": _mean(rec)}
+
+
+def _training_dataset(series_list: object, data: TrainingData) -> Dataset:
+    """Return the training episodes as a Dataset with event times (what tuning scores by)."""
+    if not isinstance(series_list, Dataset):
+        raise DataError(
+            "tune scores every grid point by the events it detects: fit needs a Dataset "
+            "whose episodes carry event times (mts.Dataset, mts.load_db_csv), not a list "
+            "of series and label sets"
+        )
+    if series_list.labels != data.label_sets:
+        raise DataError("tune: labels given beside a Dataset must equal the Dataset's labels")
+    if not any(ep.events for ep in series_list):
+        raise DataError(
+            "tune scores every grid point by the events it detects, but no training episode "
+            "has event times (time_stamps in db.csv)"
+        )
+    return series_list
+
+
+def _score_point(
+    det: Any, point: dict[str, Any], ds: Dataset, folds: list[np.ndarray], data: TrainingData
+) -> dict[str, Any]:
+    """Fit ``point`` on every inner training part and score it on the inner test parts."""
+    base = {**det.get_params(), "tune": None}
+    t0 = time.perf_counter()
+    counts: dict[str, list[int]] = {}
+    try:
+        for test in folds:
+            train = np.setdiff1d(np.arange(len(ds)), test)
+            inner = type(det)(**{**base, **point})
+            inner.fit(ds.subset(train), rate=data.rate, dim_names=data.dim_names)
+            for label, c in event_counts(inner, ds.subset(test)).items():
+                total = counts.setdefault(label, [0, 0, 0])
+                for j in range(3):
+                    total[j] += c[j]
+    except (MtsError, ValueError) as exc:
+        return {"params": point, "f1": None, "precision": None, "recall": None, "error": str(exc)}
+    scores = class_scores(counts)
+    out: dict[str, Any] = {"params": point}
+    out.update({k: None if math.isnan(v) else float(v) for k, v in scores.items()})
+    out["seconds"] = time.perf_counter() - t0
+    return out
+
+
+def best_point(scores: Sequence[Mapping[str, Any]]) -> int:
+    """Index of the highest F1 (the earlier point on a tie; points without F1 lose).
+
+    Examples
+    --------
+    >>> best_point([{"f1": 0.9}, {"f1": None}, {"f1": 0.95}, {"f1": 0.95}])
+    2
+    """
+    best, best_f1 = -1, -math.inf
+    for i, s in enumerate(scores):
+        f1 = s.get("f1")
+        if f1 is not None and f1 > best_f1:
+            best, best_f1 = i, f1
+    if best < 0:
+        errors = "; ".join(str(s.get("error")) for s in scores if s.get("error"))
+        raise DataError(f"tune: no grid point could be scored ({errors or 'no events'})")
+    return best
+
+
+def fit_tuned(
+    det: Any,
+    series_list: object,
+    labels: Sequence[Iterable[str]] | None,
+    rate: float | None,
+    dim_names: Sequence[str] | None,
+    progress: Callable[[str], None] | None = None,
+) -> Any:
+    """Fit ``det`` with the grid point that scores best in inner cross-validation.
+
+    Parameters
+    ----------
+    det : ShapeletEventDetector
+        The estimator, with ``tune`` set; its hyperparameters are not changed.
+    series_list, labels, rate, dim_names
+        As given to ``fit``; tuning needs a Dataset with event times.
+    progress : callable, optional
+        Called with one line per grid point, then as in ``fit`` for the refit.
+
+    Returns
+    -------
+    det
+        Fitted on all training data with the chosen point; ``tuned_params_``
+        holds the chosen grid values, ``tune_scores_`` every point's scores.
+    """
+    t0 = time.perf_counter()
+    data = TrainingData.check(series_list, labels, rate, dim_names)
+    ds = _training_dataset(series_list, data)
+    points = tune_points(det.tune)
+    folds = stratified_folds(data.label_sets, int(det.tune_folds), INNER_SEED)
+    scores = []
+    for i, point in enumerate(points):
+        scores.append(_score_point(det, point, ds, folds, data))
+        if progress is not None:
+            f1 = scores[-1]["f1"]
+            shown = ", ".join(f"{k}={v}" for k, v in point.items())
+            progress(
+                f"tune {i + 1}/{len(points)}: {shown}: event F1 "
+                + ("failed" if f1 is None else f"{f1:.3f}")
+            )
+    chosen = dict(points[best_point(scores)])
+    final = type(det)(**{**det.get_params(), "tune": None, **chosen})
+    final.fit(ds, rate=data.rate, dim_names=data.dim_names, progress=progress)
+    for key, value in vars(final).items():
+        if key.endswith("_") and not key.startswith("_"):
+            setattr(det, key, value)
+    det.tuned_params_ = chosen
+    det.tune_scores_ = scores
+    det.tune_grid_ = tune_grid(det.tune)
+    det.fit_seconds_ = time.perf_counter() - t0
+    return det
+
+
+def tuning_to_dict(det: Any) -> dict[str, Any] | None:
+    """Return the model JSON's ``tuning`` object of a tuned detector (``None``: not tuned).
+
+    Examples
+    --------
+    >>> class Untuned:
+    ...     tuned_params_ = None
+    >>> tuning_to_dict(Untuned()) is None
+    True
+    """
+    chosen = getattr(det, "tuned_params_", None)
+    if chosen is None:
+        return None
+    return {
+        "grid": {k: list(v) for k, v in det.tune_grid_.items()},
+        "folds": int(det.tune_folds),
+        "seed": INNER_SEED,
+        "score": "class-averaged event F1",
+        "chosen": dict(chosen),
+        "scores": [dict(s) for s in det.tune_scores_],
+    }
+
