@@ -24,8 +24,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from mtshapelets.errors import DataError
 from mtshapelets._matching import match_events
+from mtshapelets.errors import DataError
 
 __all__ = [
     "ClassMetrics",
