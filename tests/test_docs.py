@@ -166,7 +166,7 @@ def model_dict(tmp_path_factory):
 def test_formats_documents_every_model_key(model_dict):
     c = next(iter(model_dict["classes"].values()))
     parts = {
-        "top": model_dict,
+        "top": {**model_dict, "tuning": None},  # tuning: written only by a fit with tune
         # every parameter of the table; some are written only when not the default
         "params": {p.key: None for p in PARAMS},
         "training": model_dict["training"],
