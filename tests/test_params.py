@@ -223,7 +223,8 @@ def test_saved_params_are_byte_identical(fitted, tmp_path):
     p = tmp_path / "m.json"
     det.save(p)
     text = p.read_text()
-    before = {k: v for k, v in det.get_params().items() if k != "max_subset_size"}
+    later = {p.name for p in PARAMS if p.omit_default}  # added later: written only when set
+    before = {k: v for k, v in det.get_params().items() if k not in later}
     want = json.dumps({"params": before}, indent=1)[2:-2].strip()
     assert want in text
 

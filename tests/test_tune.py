@@ -1,4 +1,4 @@
-"""``tune`` (issue 12.4): inner cross-validation of pruning/length parameters, lengths in seconds."""
+"""``tune`` (issue 12.4): inner cross-validation of pruning and length parameters; seconds."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from mtshapelets._tuning import (
     stratified_folds,
 )
 from mtshapelets.cli.main import main
-from mtshapelets.evaluation import FoldRunner, cross_validate, evaluate_detector
+from mtshapelets.evaluation import cross_validate, evaluate_detector
 from mtshapelets.io import save_db_csv
 from toydata import toy_dataset
 

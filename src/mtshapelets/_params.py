@@ -169,10 +169,8 @@ class Samples(Domain):
         except ValueError:
             value = self.minimum - 1
         if value < self.minimum:
-            raise ValueError(
-                f"expected an integer >= {self.minimum} (samples) or seconds like 2.0s, "
-                f"got {text!r}"
-            )
+            what = "a positive integer" if self.minimum == 1 else f"an integer >= {self.minimum}"
+            raise ValueError(f"expected {what} (samples) or seconds like 2.0s, got {text!r}")
         return value
 
     def describe(self) -> str:

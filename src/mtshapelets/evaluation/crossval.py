@@ -384,14 +384,14 @@ def cross_validate(
                 f"{fold.n_candidates} candidates, {len(fold.train)} train / "
                 f"{len(fold.test)} test episodes, avg prec {_fmt(ev.average['precision'])} "
                 f"recall {_fmt(ev.average['recall'])}"
-                + (f", tuned {_shown(fold.tuned)}" if fold.tuned else "")
+                + (f", tuned {_tuned_text(fold.tuned)}" if fold.tuned else "")
             )
     assert used is not None  # there is always at least one fold
     clean = {k: _json_value(v) for k, v in used.items() if k not in _EXECUTION_PARAMS}
     return CrossValidationResult(params=clean, split=split, folds=tuple(results))
 
 
-def _shown(values: Mapping[str, Any]) -> str:
+def _tuned_text(values: Mapping[str, Any]) -> str:
     return " ".join(f"{k}={v}" for k, v in values.items())
 
 
