@@ -90,6 +90,10 @@ def canonical_name(name: str) -> str:
 def _convert(name: str, text: str) -> Any:
     default = _detector_defaults()[name]
     t = text.strip()
+    if name in ("sl_max", "w_ext") and t.endswith("s"):  # a length in seconds
+        from mtshapelets._params import param
+
+        return param(name).domain.parse(t)
     if name == "sigma_min":
         if t.lower() in ("none", "auto", "estimate"):
             return None
@@ -129,6 +133,8 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
     ('n_lengths', [2, 3])
     >>> parse_param("sigma_min=none,0.4")
     ('sigma_min', [None, 0.4])
+    >>> parse_param("w_ext=15,1s")
+    ('w_ext', [15, '1s'])
     """
     name, sep, values = text.partition("=")
     if not sep or not name.strip() or not values.strip():

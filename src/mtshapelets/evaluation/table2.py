@@ -56,7 +56,10 @@ _Progress = Callable[[str], None] | None
 
 
 def count_windows(
-    series: Sequence[np.ndarray], labels: Sequence[Any], params: Mapping[str, Any]
+    series: Sequence[np.ndarray],
+    labels: Sequence[Any],
+    params: Mapping[str, Any],
+    rate: float | None = None,
 ) -> int:
     """Candidates there are without any pruning: every window of every positive episode.
 
@@ -72,10 +75,11 @@ def count_windows(
     >>> count_windows(series, [{"a"}, set()], {"sl_max": 10, "n_lengths": 2})
     81
     """
+    from mtshapelets._params import to_samples
     from mtshapelets.detector import ShapeletEventDetector, candidate_lengths
 
-    defaults = ShapeletEventDetector().get_params()
-    sl_max = int(params.get("sl_max", defaults["sl_max"]))
+    defaults = ShapeletEventDetector().get_params()  # rate: for an sl_max in seconds
+    sl_max = to_samples("sl_max", params.get("sl_max", defaults["sl_max"]), rate)
     n_lengths = int(params.get("n_lengths", defaults["n_lengths"]))
     lengths = candidate_lengths(sl_max, n_lengths)
     n = np.array([s.shape[0] for s in series], dtype=np.int64)
@@ -195,7 +199,7 @@ def _split(
     except ValueError as exc:
         return None, str(exc)
     sub = dataset.subset(train)
-    return count_windows(sub.series, sub.labels, base), ""
+    return count_windows(sub.series, sub.labels, base, sub.rate), ""
 
 
 def _run_row(

@@ -234,11 +234,14 @@ def _run_tables(
 def _fit_model(
     dataset: Any, config: ReportConfig, progress: _Progress, seconds: dict[str, float]
 ) -> Any:
+    from mtshapelets._tuning import needs_dataset
     from mtshapelets.detector import ShapeletEventDetector
 
     if progress is not None:
         progress(f"fitting the model for the figures on all {len(dataset)} episodes")
     det = ShapeletEventDetector(**config.detector_params)
+    if needs_dataset(det.get_params()):  # tune scores by event times; seconds need the rate
+        return _timed(seconds, "model", det.fit, dataset)
     return _timed(seconds, "model", det.fit, dataset.series, dataset.labels)
 
 
