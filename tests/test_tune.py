@@ -24,7 +24,7 @@ from mtshapelets.io import save_db_csv
 from toydata import toy_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
-BASE = {"sl_max": 14, "n_lengths": 1, "w_ext": 5}
+BASE = {"sl_max": 14, "n_lengths": 1, "w_ext": 5, "n_jobs": 1}  # inner fits here
 GRID = {"w_ext": [5, 3]}
 
 
@@ -164,6 +164,16 @@ def test_tuned_fit_is_the_refit_of_the_best_point(data, tuned):
     assert plain.shapelets_ == tuned.shapelets_
     assert plain.sigma_min_ == tuned.sigma_min_
     assert plain.tuned_params_ is None and plain.tune_scores_ is None
+
+
+def _without_seconds(scores):
+    return [{k: v for k, v in s.items() if k != "seconds"} for s in scores]
+
+
+def test_inner_fits_in_processes_give_the_same_model(data, tuned):
+    par = mts.ShapeletEventDetector(**{**BASE, "n_jobs": 2}, tune=GRID, tune_folds=2).fit(data)
+    assert _without_seconds(par.tune_scores_) == _without_seconds(tuned.tune_scores_)
+    assert par.shapelets_ == tuned.shapelets_
 
 
 def test_tuning_uses_only_the_training_data(data):

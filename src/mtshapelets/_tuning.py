@@ -15,6 +15,14 @@ Because the choice sees the training data only, an outer evaluation
 (``evaluate --tune``, :func:`mtshapelets.evaluation.cross_validate`) that fits
 one detector per outer fold reports nested, honest numbers.
 
+The (grid point, inner fold) fits are independent tasks.  They run in
+``n_jobs`` local processes (joblib's loky, ``None``/``-1``: one per core),
+each fit on one numba thread -- on a loaded 2-core machine two single-thread
+fits waste far less than one fit on two spinning threads -- or on the
+backend of a ``joblib.parallel_config`` the caller chose (Dask), or here, one
+after another, inside a worker of an outer parallel loop.  Results do not
+depend on where they ran; the refit runs here on ``n_jobs`` threads.
+
 The inner folds are drawn with ``numpy.random.default_rng(INNER_SEED)``;
 event times are used to score the grid points, never to learn a shapelet.
 This module is core: it imports nothing above the estimator.
@@ -212,28 +220,85 @@ def _training_dataset(series_list: object, data: TrainingData) -> Dataset:
     return series_list
 
 
-def _score_point(
-    det: Any, point: dict[str, Any], ds: Dataset, folds: list[np.ndarray], data: TrainingData
-) -> dict[str, Any]:
-    """Fit ``point`` on every inner training part and score it on the inner test parts."""
-    base = {**det.get_params(), "tune": None}
+def _inner_fit(
+    cls: type, params: dict[str, Any], train: Dataset, test: Dataset, data: TrainingData
+) -> tuple[dict[str, list[int]] | str, float]:
+    """One task: fit on ``train``, count events on ``test``; (counts or the error, seconds)."""
     t0 = time.perf_counter()
-    counts: dict[str, list[int]] = {}
     try:
-        for test in folds:
-            train = np.setdiff1d(np.arange(len(ds)), test)
-            inner = type(det)(**{**base, **point})
-            inner.fit(ds.subset(train), rate=data.rate, dim_names=data.dim_names)
-            for label, c in event_counts(inner, ds.subset(test)).items():
-                total = counts.setdefault(label, [0, 0, 0])
-                for j in range(3):
-                    total[j] += c[j]
+        inner = cls(**params)
+        inner.fit(train, rate=data.rate, dim_names=data.dim_names)
+        counts: dict[str, list[int]] | str = event_counts(inner, test)
     except (MtsError, ValueError) as exc:
-        return {"params": point, "f1": None, "precision": None, "recall": None, "error": str(exc)}
-    scores = class_scores(counts)
+        counts = str(exc)
+    return counts, time.perf_counter() - t0
+
+
+def _workers(n_jobs: int | None, n_tasks: int) -> tuple[Any, int]:
+    """Where the inner fits run: ``(None, 1)`` here, else a joblib backend and its workers.
+
+    Inside a joblib worker (an outer fold or sweep task run in parallel):
+    here, one after another.  Under a ``joblib.parallel_config`` the caller
+    chose (Dask, threads): its backend.  Otherwise ``n_jobs`` local processes
+    (``None``/``-1``: one per core), each fit on one thread.
+    """
+    from joblib.parallel import get_active_backend
+
+    backend, configured = get_active_backend()
+    if backend.nesting_level or n_tasks < 2:
+        return None, 1
+    if type(backend).__name__ != "LokyBackend" or configured is not None:
+        return "active", int(backend.effective_n_jobs(configured))
+    import numba
+
+    top = int(numba.config.NUMBA_NUM_THREADS)
+    n = top if n_jobs is None else (max(1, top + 1 + n_jobs) if n_jobs < 0 else n_jobs)
+    n = min(n, n_tasks)
+    return ("loky", n) if n > 1 else (None, 1)
+
+
+def _run_inner(
+    det: Any, points: list[dict[str, Any]], ds: Dataset, folds: list[np.ndarray], data: TrainingData
+) -> list[list[tuple[dict[str, list[int]] | str, float]]]:
+    """Every (point, inner fold) task, in parallel where it pays; results per point."""
+    base = {**det.get_params(), "tune": None}
+    splits = [(np.setdiff1d(np.arange(len(ds)), test), test) for test in folds]
+    where, n = _workers(det.n_jobs, len(points) * len(folds))
+    tasks = []
+    for point in points:
+        params = {**base, **point}
+        if where is not None:
+            params["n_jobs"] = 1  # the parallelism is the tasks'
+        for train, test in splits:
+            tasks.append((type(det), params, ds.subset(train), ds.subset(test), data))
+    if where is None:
+        results = [_inner_fit(*t) for t in tasks]
+    else:
+        from joblib import Parallel, delayed
+
+        kwargs = {"n_jobs": n, "backend": "loky"} if where == "loky" else {}
+        results = list(Parallel(**kwargs)(delayed(_inner_fit)(*t) for t in tasks))
+    k = len(folds)
+    return [results[i * k : (i + 1) * k] for i in range(len(points))]
+
+
+def _point_scores(
+    point: dict[str, Any], results: list[tuple[dict[str, list[int]] | str, float]]
+) -> dict[str, Any]:
+    """Pool one point's inner-fold counts into its scores (or its first error)."""
     out: dict[str, Any] = {"params": point}
+    counts: dict[str, list[int]] = {}
+    for c, _ in results:
+        if isinstance(c, str):
+            out.update({"f1": None, "precision": None, "recall": None, "error": c})
+            return out
+        for label, v in c.items():
+            total = counts.setdefault(label, [0, 0, 0])
+            for j in range(3):
+                total[j] += v[j]
+    scores = class_scores(counts)
     out.update({k: None if math.isnan(v) else float(v) for k, v in scores.items()})
-    out["seconds"] = time.perf_counter() - t0
+    out["seconds"] = math.fsum(t for _, t in results)
     return out
 
 
@@ -286,11 +351,11 @@ def fit_tuned(
     ds = _training_dataset(series_list, data)
     points = tune_points(det.tune)
     folds = stratified_folds(data.label_sets, int(det.tune_folds), INNER_SEED)
-    scores = []
-    for i, point in enumerate(points):
-        scores.append(_score_point(det, point, ds, folds, data))
+    results = _run_inner(det, points, ds, folds, data)
+    scores = [_point_scores(p, r) for p, r in zip(points, results, strict=True)]
+    for i, (point, score) in enumerate(zip(points, scores, strict=True)):
         if progress is not None:
-            f1 = scores[-1]["f1"]
+            f1 = score["f1"]
             shown = ", ".join(f"{k}={v}" for k, v in point.items())
             progress(
                 f"tune {i + 1}/{len(points)}: {shown}: event F1 "
