@@ -45,6 +45,7 @@ TARGET_FIT_S = 1.5
 #: it comes and goes within seconds
 MAX_REPEAT = 5
 TARGET_CV_S = 20.0
+TARGET_CV_TUNE_S = 600.0  # issue 12: evaluate --tune under 10 minutes on 2 cores
 TARGET_RSS_MB = 300.0
 
 #: What the paper / its released code took (issue 4 and Table IIb).
@@ -108,7 +109,7 @@ def cv_case(
     from mtshapelets.evaluation import cross_validate
 
     ds = DataRef(**data).load()
-    warm = warm_up_fit(ds, params)
+    warm = warm_up_fit(ds, {k: v for k, v in params.items() if k != "tune"})  # same kernels
     t0 = time.perf_counter()
     cv = cross_validate(ds, params, folds=folds, seed=seed, progress=lambda m: log(f"cv: {m}"))
     wall = time.perf_counter() - t0
@@ -126,6 +127,7 @@ def cv_case(
             for c, m in doc["classes"].items()
         },
         "sigma_min": [f.sigma_min for f in cv.folds],
+        "tuned": doc.get("tuned"),
     }
 
 
@@ -259,6 +261,48 @@ def run_cv(
             f"{fmt_num(avg['precision'])} / {fmt_num(avg['recall'])}",
             paper="real data: 0.975 / 0.993"),
         row("cv", "peak RSS of the process", f"{res.peak_rss_mb:.0f} MB"),
+    ]
+    return {"figures": figures, "rows": rows}
+
+
+def run_cv_tune(
+    quick: bool,
+    data: DataRef,
+    *,
+    timeout: float | None = DEFAULT_TIMEOUT_S,
+    mem_limit_mb: float | None = DEFAULT_MEM_LIMIT_MB,
+    **_: Any,
+) -> dict[str, Any]:
+    """The ``cv-tune`` benchmark: ``evaluate --tune`` (the ``auto`` grid), nested 10-fold."""
+    params = {**learning_params(quick), "tune": "auto"}
+    folds = 3 if quick else 10
+    log(f"cv-tune: nested {folds}-fold cross-validation with tune='auto' in a fresh process")
+    res = run_isolated(
+        "benchmarks.bench_fit:cv_case",
+        (data.to_dict(), params),
+        {"folds": folds},
+        timeout=timeout,
+        mem_limit_mb=mem_limit_mb,
+        label="cv-tune",
+    )
+    figures: dict[str, Any] = {"data": data.to_dict(), "params": params, "status": res.status,
+                               "folds": folds, "peak_rss_mb": res.peak_rss_mb}
+    what = f"{folds}-fold evaluate --tune{_tag(data)}"
+    target = f"<= {TARGET_CV_TUNE_S:g} s"
+    if not res.ok:
+        figures["error"] = res.error or res.describe()
+        return {"figures": figures,
+                "rows": [row("cv-tune", what, res.describe(), target, status=res.status)]}
+    v = res.value
+    figures.update(v)
+    avg = v["average"]
+    chosen = sorted({" ".join(f"{k}={x}" for k, x in t.items()) for t in v["tuned"] or []})
+    rows = [
+        row("cv-tune", f"{what}: wall time", fmt_s(v["wall_s"]), target,
+            ok=None if quick else v["wall_s"] <= TARGET_CV_TUNE_S),
+        row("cv-tune", "avg precision / recall (nested)",
+            f"{fmt_num(avg['precision'])} / {fmt_num(avg['recall'])}"),
+        row("cv-tune", "grid points chosen by the folds", "; ".join(chosen)),
     ]
     return {"figures": figures, "rows": rows}
 

@@ -8,6 +8,8 @@ Benchmarks (``--only`` names):
 * ``bmd`` -- ``bmd_matrix`` vs the paper's cdist reference, ratio in one run;
 * ``fit`` -- one 90 % fit of the default simulated set: time, candidates, RSS;
 * ``cv`` -- a full 10-fold cross-validation: wall time, precision, recall;
+* ``cv-tune`` -- ``evaluate --tune`` (the ``auto`` grid): nested 10-fold, wall
+  time (issue 12: under 10 minutes on 2 cores), precision, recall, choices;
 * ``table2`` -- Table II, four prunings x 10 % / 90 % training (the
   no-pruning 90 % row only with ``--full``);
 * ``startup`` -- second ``mtshapelets fit`` starts learning from the numba cache;
@@ -32,8 +34,8 @@ from typing import Any
 from benchmarks import _common
 from benchmarks._common import format_table, log, row
 
-NAMES = ("bmd", "fit", "cv", "table2", "startup", "streaming")
-NEEDS_DATA = frozenset({"fit", "cv", "table2"})
+NAMES = ("bmd", "fit", "cv", "cv-tune", "table2", "startup", "streaming")
+NEEDS_DATA = frozenset({"fit", "cv", "cv-tune", "table2"})
 
 
 def _streaming_rows(result: dict[str, Any]) -> list[dict[str, str]]:
@@ -72,6 +74,8 @@ def _runner(name: str) -> Any:
         from benchmarks.bench_fit import run_fit as run
     elif name == "cv":
         from benchmarks.bench_fit import run_cv as run
+    elif name == "cv-tune":
+        from benchmarks.bench_fit import run_cv_tune as run
     elif name == "table2":
         from benchmarks.bench_table2 import run
     elif name == "startup":
