@@ -417,12 +417,14 @@ def _simulator_hash() -> str | None:
 
 
 def synthetic_dataset(
-    n_episodes: int = 60, seed: int = 0, lengths: tuple[int, int] = (90, 140)
+    n_episodes: int = 60, seed: int = 0, lengths: tuple[int, int] = (90, 140), n_dims: int = 3
 ) -> Any:
-    """A small event data set (3 classes, 3 dims, ``lengths`` samples per episode).
+    """A small event data set (3 classes, ``n_dims`` dims, ``lengths`` samples per episode).
 
     The fallback when the simulator is missing, and the ``--quick`` data:
-    smooth bumps, dips and steps in noise, like ``tests/toydata.py``.
+    smooth bumps, dips and steps in noise, like ``tests/toydata.py``; with
+    ``n_dims=6`` three more channels of noise (a wrench's torques, untouched by
+    the events).
     """
     from mtshapelets.dataset import Dataset, Episode
 
@@ -454,9 +456,13 @@ def synthetic_dataset(
                 else:
                     x[a : a + width, dims[c]] += shape
                 ev[str(c)] = [a + width // 2]
+        if n_dims > 3:
+            x = np.hstack([x, rng.normal(0, 0.08, size=(m, n_dims - 3))])
         episodes.append(Episode(x, events=ev, name=f"synthetic {i}"))
     order = rng.permutation(n_episodes)
-    return Dataset([episodes[i] for i in order])
+    if n_dims == 3:
+        return Dataset([episodes[i] for i in order])
+    return Dataset([episodes[i] for i in order], dim_names=[f"d{k}" for k in range(n_dims)])
 
 
 @dataclass(frozen=True)
@@ -500,6 +506,7 @@ def dataset_file(
     seed: int = DEFAULT_SEED,
     *,
     use_cache: bool = True,
+    dims: int = 3,
 ) -> DataRef:
     """Make (or reuse) the benchmark data set and return where it lies.
 
@@ -508,23 +515,25 @@ def dataset_file(
     460 episodes takes tens of seconds); if the simulator is not importable a
     synthetic set of the same size stands in and the rows say "synthetic".
     ``quick`` always uses a small synthetic set (:data:`QUICK_EPISODES`).
+    ``dims=6``: the simulated wrench (``simulate_wiping(..., dims=6)``).
     """
     digest = None if quick else _simulator_hash()
+    tag = "" if dims == 3 else f"-{dims}d"
     if digest is None:
         n, lengths = (QUICK_EPISODES, QUICK_LENGTHS) if quick else (n_episodes, (90, 140))
-        key = f"synthetic-{n}-{lengths[0]}-{lengths[1]}-seed{seed}"
+        key = f"synthetic-{n}-{lengths[0]}-{lengths[1]}-seed{seed}{tag}"
         path = cache_dir() / f"{key}.csv"
         if not (use_cache and path.exists()):
-            _atomic_save(synthetic_dataset(n, seed, lengths), path)
+            _atomic_save(synthetic_dataset(n, seed, lengths, dims), path)
         return DataRef(str(path), "synthetic", n, seed, key)
-    key = f"wiping-{n_episodes}-seed{seed}-{digest}"
+    key = f"wiping-{n_episodes}-seed{seed}{tag}-{digest}"
     path = cache_dir() / f"{key}.csv"
     if not (use_cache and path.exists()):
         from mtshapelets.simulation import simulate_wiping
 
-        log(f"simulating {n_episodes} wiping episodes (seed {seed}); cached as {path}")
+        log(f"simulating {n_episodes} wiping episodes (seed {seed}, {dims}-D); cached as {path}")
         t0 = time.perf_counter()
-        ds = simulate_wiping(n_episodes=n_episodes, seed=seed)
+        ds = simulate_wiping(n_episodes=n_episodes, seed=seed, dims=dims)
         _atomic_save(ds, path)
         log(f"simulated in {time.perf_counter() - t0:.1f} s")
     return DataRef(str(path), "simulated", n_episodes, seed, key)

@@ -178,3 +178,48 @@ def test_window_distance_read_from_the_bank_matches_the_gathered_window(rng, met
             for b in range(len(starts)):
                 got = dist_window(bank.data, mean, inv, d, int(p), length, flat[b], euclid)
                 assert got == pytest.approx(dist_one(flat[a], flat[b], euclid), abs=1e-12)
+
+
+@pytest.mark.twin
+@pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
+def test_clustering_matches_naive_on_near_flat_windows_and_edge_lengths(rng, metric):
+    # mostly near-flat windows (std below sigma_min, so tiny z values: one big
+    # cluster, whose members the triangle bound through the leader decides
+    # without their distance), some shapes and exact constants; lengths 1-9
+    for _ in range(naive.rounds(2)):
+        for length in (1, 2, 3, 4, 5, 8, 9):
+            k, n = int(rng.integers(1, 4)), 60
+            raw = 0.05 * rng.normal(size=(n, k, length))
+            shaped = rng.random(n) < 0.25
+            raw[shaped] = rng.normal(size=(int(shaped.sum()), k, length)).cumsum(axis=2)
+            raw[5:8] = 1.0  # constant windows
+            cands = np.array([[mts.znorm(ch, 0.3) for ch in c] for c in raw])
+            for d_max in (0.05, 0.3, 0.8):
+                assert leader_cluster(cands, d_max, 0.3, metric).tolist() == naive.leader_cluster(
+                    list(cands), d_max, 0.3, metric
+                )
+
+
+@pytest.mark.twin
+def test_window_sum_adds_each_cell_as_the_plain_loop(rng):
+    # add_window reads contiguous slices (so it vectorises); every cell must
+    # still be acc + (x - mu) * sc, bit for bit the plain loop over the bank
+    from mtshapelets._kernels.cluster import add_window
+
+    series = [random_series(rng, 70, 3) + 50.0, np.full((30, 3), 2.0), random_series(rng, 12, 3)]
+    bank = SeriesBank(series, 0.3)
+    for dims, length in (((0,), 1), ((2,), 4), ((1, 2), 5), ((0, 1, 2), 12)):
+        d = np.array(dims, dtype=np.int64)
+        mean, inv = bank.stats(length)
+        acc = rng.normal(size=len(dims) * length)
+        want = acc.copy()
+        for e in range(3):
+            for s in (0, int(bank.lengths[e]) - length):
+                p = int(bank.offsets[e]) + s
+                add_window(bank.data, mean, inv, d, p, length, acc)
+                for xi, row in enumerate(dims):
+                    for j in range(length):
+                        want[xi * length + j] += (bank.data[row, p + j] - mean[row, p]) * inv[
+                            row, p
+                        ]
+        assert acc.tolist() == want.tolist()

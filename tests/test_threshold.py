@@ -200,3 +200,37 @@ def test_gain_upper_bound_equals_every_split_and_corner():
         pos_rest, neg_rest = float(rng.integers(0, 8)), float(rng.integers(0, 8))
         ub = gain_upper_bound(d, y, pos_rest, neg_rest)
         assert ub == pytest.approx(every_split(d, y, pos_rest, neg_rest), abs=1e-12)
+
+
+@pytest.mark.twin
+def test_serial_and_parallel_row_kernels_agree_bit_for_bit():
+    # the dispatchers run small calls in the calling thread: every row must be
+    # the parallel kernel's, whichever runs (ties, inf and equal rows included)
+    from mtshapelets._kernels import threshold as kt
+
+    rng = np.random.default_rng(5)
+    for rows, n in ((1, 2), (7, 9), (40, 30), (300, 120)):
+        d = rng.integers(0, 6, (rows, n)).astype(float) + rng.random((rows, n)) * (
+            rng.random() < 0.5
+        )
+        d[0] = 1.0  # all distances equal
+        d[rng.random((rows, n)) < 0.05] = np.inf
+        y = rng.random(n) < 0.4
+        y[:2] = [True, False]
+        owner = rng.integers(0, 3, rows)
+        ys = rng.random((3, n)) < 0.4
+        pos, neg = np.array([0.0, 2.0, 5.0]), np.array([3.0, 0.0, 1.0])
+        for stop in (np.full(3, np.inf), np.array([0.2, 0.5, 0.05])):
+            par = kt.gain_upper_bounds_owned(d, owner, ys, pos, neg, stop)
+            assert (
+                kt.gain_upper_bounds_serial(d, owner, ys, pos, neg, stop).tolist() == par.tolist()
+            )
+            assert kt.gain_upper_bounds(d, owner, ys, pos, neg, stop).tolist() == par.tolist()
+        for neg_dens, floor in ((False, -np.inf), (True, 0.1)):
+            par = kt.train_many(d, y, neg_dens, floor)
+            for got in (
+                kt.train_many_serial(d, y, neg_dens, floor),
+                kt.train_rows(d, y, neg_dens, floor),
+            ):
+                for a, b in zip(got, par, strict=True):
+                    np.testing.assert_array_equal(a, b)

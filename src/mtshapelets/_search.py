@@ -444,7 +444,7 @@ def _scout(state: SearchState, plan: list) -> list:
         d0s.append(d0)
         # nothing left unknown: the gain of each candidate's best split of stage 0
         none_rest = np.zeros(len(order))
-        g0 = _kt.gain_upper_bounds_owned(
+        g0 = _kt.gain_upper_bounds(
             d0,
             owner,
             np.array([y[c][idx0] for c in order]),
@@ -471,7 +471,7 @@ def _scout(state: SearchState, plan: list) -> list:
         dmat = bank.bmd(q, dims, euclid)
         for c in dict.fromkeys(c for c, _ in pairs):
             mine = np.array([k for k, (cc, _) in enumerate(pairs) if cc == c])
-            _, gain, _, _ = _kt.train_many(
+            _, gain, _, _ = _kt.train_rows(
                 np.ascontiguousarray(dmat[mine]), y[c], state.params.dens_neg, -np.inf
             )
             state.floors[c] = max(state.floors.get(c, -np.inf), float(gain.max()))
@@ -511,7 +511,7 @@ def _choose(state: SearchState, c: str, cs, q, dmat, rows, local, where) -> None
     # candidates whose best split cannot reach the gain already found are not
     # given a threshold (exact: they cannot win)
     floor = state.floors.get(c, -np.inf)
-    delta, gain, dens, kind = _kt.train_many(
+    delta, gain, dens, kind = _kt.train_rows(
         np.ascontiguousarray(dmat[rows]), state.y[c], state.params.dens_neg, floor
     )
     # best of this chunk: higher gain, then lower (log) density, then earlier
@@ -591,7 +591,7 @@ def _prune(dmat, need, known, owner, y_all, has_floor, floor_of) -> np.ndarray:
     unknown[known] = False
     yu = y_all[:, unknown]
     cand = need[has_floor[owner[need]]]
-    ub = _kt.gain_upper_bounds_owned(
+    ub = _kt.gain_upper_bounds(
         np.ascontiguousarray(dmat[np.ix_(cand, known)]),
         owner[cand],
         np.ascontiguousarray(y_all[:, known]),

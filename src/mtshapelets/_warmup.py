@@ -169,9 +169,15 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
         ("threshold.info_gain", threshold.info_gain, (f8, f8, f8, f8)),
         ("threshold.train_one", threshold.train_one, (f1, y1, b1, f8)),
         ("threshold.train_many", threshold.train_many, (f2, y1, b1, f8)),
+        ("threshold.train_many_serial", threshold.train_many_serial, (f2, y1, b1, f8)),
         (
             "threshold.gain_upper_bounds_owned",
             threshold.gain_upper_bounds_owned,
+            (f2, i1, y2, f1, f1, f1),
+        ),
+        (
+            "threshold.gain_upper_bounds_serial",
+            threshold.gain_upper_bounds_serial,
             (f2, i1, y2, f1, f1, f1),
         ),
         ("detection.relative_minima", detection._relative_minima, (f1, i8)),

@@ -77,13 +77,20 @@ def add_window(
     length: int,
     acc: np.ndarray,
 ) -> None:
-    """``acc += `` the z-normalised window at ``p``, flat (channels end to end)."""
+    """``acc += `` the z-normalised window at ``p``, flat (channels end to end).
+
+    Reads contiguous slices, so the loop vectorises (indexing ``data[row,
+    p + j]`` carries numba's negative-index handling, which kept LLVM from
+    it); every cell is still ``acc + (x - mu) * sc``, rounded as before.
+    """
     for xi in range(dims.shape[0]):
         row = dims[xi]
         mu = mean[row, p]
         sc = inv[row, p]
+        t = data[row, p : p + length]
+        a = acc[xi * length : (xi + 1) * length]
         for j in range(length):
-            acc[xi * length + j] += (data[row, p + j] - mu) * sc
+            a[j] += (t[j] - mu) * sc
 
 
 @njit(**NJIT_FLAGS)
@@ -106,6 +113,78 @@ TIE = 1e-12
 #: absolute slack (in distance units) of the triangle-inequality skip, far
 #: above the rounding of distances of z-normalised windows
 _TRI_SLACK = 1e-9
+
+
+@njit(**NJIT_FLAGS)
+def _pool_pass(
+    data, mean, inv, dims, positions, length, centre, outs, a_lead, d_max, euclid, j, home, home_d
+):
+    """Who of the pool ``outs`` leaves with centre ``j``, and the pool's distances to it.
+
+    A member leaves when its distance to the centre is at most ``d_max``
+    (the leader ``outs[0]`` always leaves).  Its distance ``a`` to the
+    leader is known, and so is the leader's ``r`` to the centre: by the
+    triangle inequality the distance lies in ``[|a - r|, a + r]``, which
+    often decides leaving or staying without computing it (``home_d`` then
+    holds the upper bound, which keeps the later triangle skips valid).  The
+    distances that may be the nearest (within ``TIE``) are computed
+    afterwards; every other entry of ``d_pool`` is ``inf``.  Every decision
+    is the one the computed distances give.
+
+    Returns ``(d_pool, stay, m, best)``: ``stay[:m]`` the members who stay,
+    in pool order, and ``best`` the nearest distance of the pool.
+    """
+    n_pool = outs.shape[0]
+    d_pool = np.full(n_pool, np.inf)
+    stay = np.empty(n_pool, dtype=np.int64)
+    later = np.empty(n_pool, dtype=np.int64)  # decided by the bounds, distance not computed
+    lower = np.empty(n_pool)
+    m = 0
+    n_later = 0
+    i0 = outs[0]
+    r = dist_window(data, mean, inv, dims, positions[i0], length, centre, euclid)
+    d_pool[0] = r
+    home[i0] = j
+    home_d[i0] = r
+    best = r
+    for t in range(1, n_pool):
+        i = outs[t]
+        a = a_lead[i]
+        lo = abs(a - r) - _TRI_SLACK
+        hi = a + r + _TRI_SLACK
+        if hi <= d_max or lo > d_max:
+            later[n_later] = t
+            lower[n_later] = lo
+            n_later += 1
+            if hi <= d_max:
+                home[i] = j
+                home_d[i] = hi
+            else:
+                stay[m] = i
+                m += 1
+            continue
+        d = dist_window(data, mean, inv, dims, positions[i], length, centre, euclid)
+        d_pool[t] = d
+        best = min(best, d)
+        if d <= d_max:
+            home[i] = j
+            home_d[i] = d
+        else:
+            stay[m] = i
+            m += 1
+    # computed only where the nearest may be (best only falls, so a member
+    # skipped here stays beyond the final nearest + TIE)
+    for q in range(n_later):
+        if lower[q] > best + TIE:
+            continue
+        t = later[q]
+        i = outs[t]
+        d = dist_window(data, mean, inv, dims, positions[i], length, centre, euclid)
+        d_pool[t] = d
+        best = min(best, d)
+        if home[i] == j:
+            home_d[i] = d
+    return d_pool, stay, m, best
 
 
 @njit(**NJIT_FLAGS)
@@ -157,9 +236,12 @@ def leader_cluster(
     cnt = 0
     lead = np.empty(cells)  # the current leader's window, flat
     lead2 = lead.reshape((k, length))
+    a_lead = np.empty(n)  # distance of each pool member to the current leader
     _gather_one(data, mean, inv, dims, positions[0], length, lead2)  # round 0: candidate 0
     for i in range(n):
-        if dist_window(data, mean, inv, dims, positions[i], length, lead, euclid) <= d_max:
+        a = dist_window(data, mean, inv, dims, positions[i], length, lead, euclid)
+        a_lead[i] = a
+        if a <= d_max:
             add_window(data, mean, inv, dims, positions[i], length, acc)
             cnt += 1
     while True:
@@ -171,28 +253,33 @@ def leader_cluster(
         # one pass over the pool: the distance to this centre decides who
         # leaves (the leader always does); for those who stay, the distance
         # to the next leader (the first who stays) already forms the next mean
-        d_pool = np.empty(outs.shape[0])
-        stay = np.empty(outs.shape[0], dtype=np.int64)
-        m = 0
-        for t in range(outs.shape[0]):
-            i = outs[t]
+        d_pool, stay, m, best = _pool_pass(
+            data,
+            mean,
+            inv,
+            dims,
+            positions,
+            length,
+            centre,
+            outs,
+            a_lead,
+            d_max,
+            euclid,
+            j,
+            home,
+            home_d,
+        )
+        # the next leader (the first who stays) and the members of its mean
+        for t in range(m):
+            i = stay[t]
             p = positions[i]
-            d = dist_window(data, mean, inv, dims, p, length, centre, euclid)
-            d_pool[t] = d
-            if t == 0 or d <= d_max:
-                home[i] = j
-                home_d[i] = d
-                continue
-            stay[m] = i
-            m += 1
-            if m == 1:
+            if t == 0:
                 _gather_one(data, mean, inv, dims, p, length, lead2)
-            if dist_window(data, mean, inv, dims, p, length, lead, euclid) <= d_max:
+            a = dist_window(data, mean, inv, dims, p, length, lead, euclid)
+            a_lead[i] = a
+            if a <= d_max:
                 add_window(data, mean, inv, dims, p, length, acc)
                 cnt += 1
-        best = np.inf
-        for t in range(outs.shape[0]):
-            best = min(best, d_pool[t])
         # candidates that left in earlier rounds and may be within TIE of the nearest
         extra_i = []
         extra_d = []

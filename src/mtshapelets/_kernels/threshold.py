@@ -413,6 +413,48 @@ def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floo
 
 
 @njit(**NJIT_FLAGS)
+def train_many_serial(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float):
+    """:func:`train_many` in the calling thread (each row computed the same way)."""
+    c = dmat.shape[0]
+    delta = np.empty(c)
+    gain = np.empty(c)
+    dens = np.empty(c)
+    kind = np.empty(c, dtype=np.int64)
+    for i in range(c):
+        a, b, e, k = train_one(dmat[i], y, density_of_negatives, floor)
+        delta[i] = a
+        gain[i] = b
+        dens[i] = e
+        kind[i] = k
+    return delta, gain, dens, kind
+
+
+#: below this many distances a call of :func:`train_rows` or
+#: :func:`gain_upper_bounds` runs in the calling thread: the work (well under
+#: a millisecond) is less than waking the thread pool costs on a busy machine
+SERIAL_BELOW = 32_768
+
+
+def train_rows(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float):
+    """:func:`train_many`, serial for small ``dmat`` (:data:`SERIAL_BELOW`); same results."""
+    kern = train_many_serial if dmat.size < SERIAL_BELOW else train_many
+    return kern(dmat, y, density_of_negatives, floor)
+
+
+def gain_upper_bounds(
+    dmat: np.ndarray,
+    owner: np.ndarray,
+    ys: np.ndarray,
+    pos_rest: np.ndarray,
+    neg_rest: np.ndarray,
+    stop: np.ndarray,
+) -> np.ndarray:
+    """:func:`gain_upper_bounds_owned`, serial for small ``dmat``; same results."""
+    kern = gain_upper_bounds_serial if dmat.size < SERIAL_BELOW else gain_upper_bounds_owned
+    return kern(dmat, owner, ys, pos_rest, neg_rest, stop)
+
+
+@njit(**NJIT_FLAGS)
 def gain_upper_bound(
     d: np.ndarray, y: np.ndarray, pos_rest: float, neg_rest: float, stop: float = np.inf
 ) -> float:
@@ -496,6 +538,23 @@ def gain_upper_bounds_owned(
     """
     out = np.empty(dmat.shape[0])
     for i in prange(dmat.shape[0]):
+        k = owner[i]
+        out[i] = gain_upper_bound(dmat[i], ys[k], pos_rest[k], neg_rest[k], stop[k])
+    return out
+
+
+@njit(**NJIT_FLAGS)
+def gain_upper_bounds_serial(
+    dmat: np.ndarray,
+    owner: np.ndarray,
+    ys: np.ndarray,
+    pos_rest: np.ndarray,
+    neg_rest: np.ndarray,
+    stop: np.ndarray,
+) -> np.ndarray:
+    """:func:`gain_upper_bounds_owned` in the calling thread (each row the same way)."""
+    out = np.empty(dmat.shape[0])
+    for i in range(dmat.shape[0]):
         k = owner[i]
         out[i] = gain_upper_bound(dmat[i], ys[k], pos_rest[k], neg_rest[k], stop[k])
     return out

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
+from mtshapelets._config import NJIT_FLAGS
 
 
 @njit(**NJIT_FLAGS)
@@ -19,7 +19,7 @@ def _gather_one(data, mean, inv, dims, p, length, out) -> None:
             out[xi, j] = (data[row, p + j] - mu) * sc
 
 
-@njit(**NJIT_PARALLEL_FLAGS)
+@njit(**NJIT_FLAGS)
 def gather_znorm(
     data: np.ndarray,
     mean: np.ndarray,
@@ -31,9 +31,12 @@ def gather_znorm(
     """z-normalised windows ``(C, k, length)`` starting at absolute ``positions``.
 
     ``mean``/``inv`` are the bank statistics for ``length``, so the result is
-    bit-identical to z-normalising each window on its own (Eq. 2).
+    bit-identical to z-normalising each window on its own (Eq. 2).  Serial:
+    a chunk is at most a few MB, gathered in about a millisecond, less than
+    waking the thread pool costs on a busy machine
+    (``docs/decisions/six-d-speed.md``).
     """
     out = np.empty((positions.shape[0], dims.shape[0], length))
-    for i in prange(positions.shape[0]):
+    for i in range(positions.shape[0]):
         _gather_one(data, mean, inv, dims, positions[i], length, out[i])
     return out
