@@ -11,11 +11,19 @@
 * ``cv``: :func:`mtshapelets.evaluation.cross_validate` with 10 folds (seed
   0), after a JIT warm-up, in its own child: total wall time, fit times per
   fold, average precision and recall.
+* ``fit6d``: the same 90 % fit on the 6-D simulated wrench
+  (``simulate_wiping(460, seed=0, dims=6)``, 63 dimension subsets) and on
+  the default 3-D set, in one fresh process: the 6-D data loaded, warmed
+  up and fitted first (the peak RSS read after it is the 6-D fit's), then
+  the same for the 3-D set, then the two interleaved (best of each, up to
+  5 rounds within the budget); the 6-D / 3-D ratio of the best times is the
+  figure to compare across machines.
 * ``profile_fit``: cProfile of one fit, top functions by cumulative time
   (``python -m benchmarks.run --only fit --profile``).
 
 Acceptance (issue 4): fit <= 1.5 s after warm-up, peak RSS of a fit
-<= 300 MB, 10-fold cross-validation <= 20 s.
+<= 300 MB, 10-fold cross-validation <= 20 s.  Issue 13: the 6-D fit <= 3 s
+and <= 300 MB on a quiet 2-core machine, the 3-D fit beside it not slower.
 """
 
 from __future__ import annotations
@@ -45,6 +53,7 @@ TARGET_FIT_S = 1.5
 #: it comes and goes within seconds
 MAX_REPEAT = 5
 TARGET_CV_S = 20.0
+TARGET_FIT6D_S = 3.0
 TARGET_RSS_MB = 300.0
 
 #: What the paper / its released code took (issue 4 and Table IIb).
@@ -98,6 +107,53 @@ def fit_case(
         "rss_imported_mb": rss_imported,
         "rss_before_fit_mb": rss_before,
         "rss_peak_mb": rss_after,
+    }
+
+
+def _fit_once(train: Any, params: dict[str, Any]) -> tuple[float, Any]:
+    from mtshapelets.detector import ShapeletEventDetector
+
+    det = ShapeletEventDetector(**params)
+    t0 = time.perf_counter()
+    det.fit(train.series, train.labels)
+    return time.perf_counter() - t0, det
+
+
+def fit6d_case(
+    data3: dict[str, Any],
+    data6: dict[str, Any],
+    params: dict[str, Any],
+    min_class_episodes: int = 3,
+    repeat_budget_s: float = 30.0,
+    max_repeat: int = 5,
+) -> dict[str, Any]:
+    """Child target: the 3-D and the 6-D 90 % fit in one process, interleaved."""
+    rss_imported = maxrss_mb()
+    train6, _ = _split(DataRef(**data6).load(), 0.9, 0, min_class_episodes)
+    warm6 = warm_up_fit(train6, params)
+    t6, det6 = _fit_once(train6, params)
+    rss6 = maxrss_mb()  # the 6-D fit's peak: nothing 3-D is loaded yet
+    train3, _ = _split(DataRef(**data3).load(), 0.9, 0, min_class_episodes)
+    warm3 = warm_up_fit(train3, params)
+    t3, det3 = _fit_once(train3, params)
+    rss_both = maxrss_mb()
+    times3, times6 = [t3], [t6]
+    while len(times6) < max_repeat and sum(times3) + sum(times6) + t3 + t6 <= repeat_budget_s:
+        times6.append(_fit_once(train6, params)[0])
+        times3.append(_fit_once(train3, params)[0])
+    return {
+        "n_train": [len(train3), len(train6)],
+        "n_dims": [train3.series[0].shape[1], train6.series[0].shape[1]],
+        "fit3_s": min(times3),
+        "fit6_s": min(times6),
+        "fit3_times_s": times3,
+        "fit6_times_s": times6,
+        "ratio_6d_3d": min(times6) / min(times3),
+        "warmup_s": [warm3, warm6],
+        "n_candidates": [int(det3.n_candidates_), int(det6.n_candidates_)],
+        "rss_imported_mb": rss_imported,
+        "rss_peak_mb": rss6,
+        "rss_peak_both_mb": rss_both,
     }
 
 
@@ -210,6 +266,62 @@ def run_fit(
             paper="released code: 860 MB"),
         row("fit", "  of which idle interpreter + package", f"{idle_mb:.0f} MB"),
         row("fit", "  fit alone (peak - idle)", f"{peak - idle_mb:.0f} MB"),
+    ]
+    return {"figures": figures, "rows": rows}
+
+
+def run_fit6d(
+    quick: bool,
+    data: DataRef,
+    *,
+    timeout: float | None = DEFAULT_TIMEOUT_S,
+    mem_limit_mb: float | None = DEFAULT_MEM_LIMIT_MB,
+    **_: Any,
+) -> dict[str, Any]:
+    """The ``fit6d`` benchmark: the 6-D and the 3-D 90 % fit in one process."""
+    from benchmarks._common import dataset_file
+
+    params = learning_params(quick)
+    mce = 3 if data.source == "simulated" else 1
+    data6 = dataset_file(quick, data.n_episodes, data.seed, dims=6)
+    log("fit6d: the 3-D and the 6-D 90 % fit in one fresh process")
+    res = run_isolated(
+        "benchmarks.bench_fit:fit6d_case",
+        (data.to_dict(), data6.to_dict(), params),
+        {"min_class_episodes": mce, "repeat_budget_s": 2.0 if quick else 30.0,
+         "max_repeat": 2 if quick else MAX_REPEAT},
+        timeout=timeout,
+        mem_limit_mb=mem_limit_mb,
+        label="fit6d",
+    )
+    tag = _tag(data)
+    figures: dict[str, Any] = {"data": data.to_dict(), "data6": data6.to_dict(),
+                               "params": params, "status": res.status}
+    what = f"one 90 % fit, 6-D wrench (63 subsets){tag}"
+    if not res.ok:
+        figures["error"] = res.error or res.describe()
+        return {"figures": figures, "rows": [
+            row("fit6d", what, res.describe(), f"<= {TARGET_FIT6D_S:g} s", status=res.status)
+        ]}
+    v = res.value
+    figures.update(v)
+    check = None if quick else True
+    rows = [
+        row("fit6d", f"{what}, {v['n_train'][1]} episodes",
+            f"{fmt_s(v['fit6_s'])} (best of {len(v['fit6_times_s'])})",
+            f"<= {TARGET_FIT6D_S:g} s", ok=check and v["fit6_s"] <= TARGET_FIT6D_S),
+        row("fit6d", "  the 3-D fit in the same process",
+            f"{fmt_s(v['fit3_s'])} (best of {len(v['fit3_times_s'])})"),
+        row("fit6d", "  6-D / 3-D (best times, same process)", f"{v['ratio_6d_3d']:.2f}"),
+        row("fit6d", "  each timed fit, 6-D | 3-D",
+            " / ".join(fmt_s(t) for t in v["fit6_times_s"]) + " | "
+            + " / ".join(fmt_s(t) for t in v["fit3_times_s"])),
+        row("fit6d", "  candidates reaching Alg. 2, 6-D | 3-D",
+            f"{v['n_candidates'][1]:,} | {v['n_candidates'][0]:,}"),
+        row("fit6d", "peak RSS of the 6-D fit (process with the 6-D data only)",
+            f"{v['rss_peak_mb']:.0f} MB", f"<= {TARGET_RSS_MB:g} MB",
+            ok=check and v["rss_peak_mb"] <= TARGET_RSS_MB),
+        row("fit6d", "  with the 3-D data and fit added", f"{v['rss_peak_both_mb']:.0f} MB"),
     ]
     return {"figures": figures, "rows": rows}
 

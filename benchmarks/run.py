@@ -7,6 +7,8 @@ Benchmarks (``--only`` names):
 
 * ``bmd`` -- ``bmd_matrix`` vs the paper's cdist reference, ratio in one run;
 * ``fit`` -- one 90 % fit of the default simulated set: time, candidates, RSS;
+* ``fit6d`` -- the 90 % fit of the 6-D simulated wrench beside the 3-D one,
+  one process: both times, their ratio, peak RSS;
 * ``cv`` -- a full 10-fold cross-validation: wall time, precision, recall;
 * ``table2`` -- Table II, four prunings x 10 % / 90 % training (the
   no-pruning 90 % row only with ``--full``);
@@ -32,8 +34,8 @@ from typing import Any
 from benchmarks import _common
 from benchmarks._common import format_table, log, row
 
-NAMES = ("bmd", "fit", "cv", "table2", "startup", "streaming")
-NEEDS_DATA = frozenset({"fit", "cv", "table2"})
+NAMES = ("bmd", "fit", "fit6d", "cv", "table2", "startup", "streaming")
+NEEDS_DATA = frozenset({"fit", "fit6d", "cv", "table2"})
 
 
 def _streaming_rows(result: dict[str, Any]) -> list[dict[str, str]]:
@@ -70,6 +72,8 @@ def _runner(name: str) -> Any:
         from benchmarks.bench_bmd import run
     elif name == "fit":
         from benchmarks.bench_fit import run_fit as run
+    elif name == "fit6d":
+        from benchmarks.bench_fit import run_fit6d as run
     elif name == "cv":
         from benchmarks.bench_fit import run_cv as run
     elif name == "table2":

@@ -124,6 +124,17 @@ def test_bench_fit_quick(quick_data):
     assert f["sigma_min"] > 0
 
 
+def test_bench_fit6d_quick(quick_data):
+    out = bench_fit.run_fit6d(True, quick_data, timeout=300)
+    f = out["figures"]
+    assert f["status"] == "ok", f.get("error")
+    assert f["n_dims"] == [3, 6]
+    assert f["fit6_s"] == min(f["fit6_times_s"]) and f["fit3_s"] == min(f["fit3_times_s"])
+    assert f["ratio_6d_3d"] == pytest.approx(f["fit6_s"] / f["fit3_s"])
+    assert f["rss_peak_both_mb"] >= f["rss_peak_mb"] > 0
+    assert any("6-D / 3-D" in r["measurement"] for r in out["rows"])
+
+
 def test_bench_cv_quick(quick_data):
     out = bench_fit.run_cv(True, quick_data, timeout=300)
     f = out["figures"]
