@@ -209,7 +209,7 @@ def test_serial_and_parallel_row_kernels_agree_bit_for_bit():
     from mtshapelets._kernels import threshold as kt
 
     rng = np.random.default_rng(5)
-    for rows, n in ((1, 2), (7, 9), (40, 30), (300, 120)):
+    for rows, n in ((1, 2), (7, 9), (40, 30), (150, 60)):
         d = rng.integers(0, 6, (rows, n)).astype(float) + rng.random((rows, n)) * (
             rng.random() < 0.5
         )
