@@ -7,6 +7,8 @@ Benchmarks (``--only`` names):
 
 * ``bmd`` -- ``bmd_matrix`` vs the paper's cdist reference, ratio in one run;
 * ``fit`` -- one 90 % fit of the default simulated set: time, candidates, RSS;
+* ``fit6d`` -- the 90 % fit of the 6-D simulated wrench beside the 3-D one,
+  one process: both times, their ratio, peak RSS;
 * ``cv`` -- a full 10-fold cross-validation: wall time, precision, recall;
 * ``cv-tune`` -- ``evaluate --tune`` (the ``auto`` grid): nested 10-fold, wall
   time (issue 12: under 10 minutes on 2 cores), precision, recall, choices;
@@ -34,8 +36,8 @@ from typing import Any
 from benchmarks import _common
 from benchmarks._common import format_table, log, row
 
-NAMES = ("bmd", "fit", "cv", "cv-tune", "table2", "startup", "streaming")
-NEEDS_DATA = frozenset({"fit", "cv", "cv-tune", "table2"})
+NAMES = ("bmd", "fit", "fit6d", "cv", "cv-tune", "table2", "startup", "streaming")
+NEEDS_DATA = frozenset({"fit", "fit6d", "cv", "cv-tune", "table2"})
 
 
 def _streaming_rows(result: dict[str, Any]) -> list[dict[str, str]]:
@@ -72,6 +74,8 @@ def _runner(name: str) -> Any:
         from benchmarks.bench_bmd import run
     elif name == "fit":
         from benchmarks.bench_fit import run_fit as run
+    elif name == "fit6d":
+        from benchmarks.bench_fit import run_fit6d as run
     elif name == "cv":
         from benchmarks.bench_fit import run_cv as run
     elif name == "cv-tune":
