@@ -15,7 +15,8 @@ The checks:
 - ``table2``: the quick Table II rows of the demo (10 % split, pruning
   ``cluster`` and ``both``, the paper's Table II parameters).
 
-Run ``python scripts/paper_fingerprints.py --write`` to record the reference
+Every fit runs with ``method="paper"`` (:data:`PAPER`).  Run ``python
+scripts/paper_fingerprints.py --write`` to record the reference
 (``tests/data/paper_fingerprints.json``) and ``python
 scripts/paper_fingerprints.py`` to compare against it (exit 1 on a change);
 ``tests/test_paper_exact.py`` runs the comparison in the suite.
@@ -38,9 +39,34 @@ TABLE1 = {"d_max": 0.5, "sigma_min": 0.325, "w_ext": 25, "n_lengths": 3, "sl_max
 TABLE2 = {"d_max": 0.5, "sigma_min": 0.4, "n_lengths": 3, "w_ext": 25, "sl_max": 50}
 
 
+#: the detector parameters when the reference was recorded; parameters added
+#: later (the default learner's, issue 12) are left out of the hash, so that
+#: ``method="paper"`` must reproduce every recorded model exactly
+REFERENCE_PARAMS = (
+    "sl_max",
+    "n_lengths",
+    "d_max",
+    "sigma_min",
+    "w_ext",
+    "pruning",
+    "metric",
+    "minima_window",
+    "tie_density",
+    "n_jobs",
+)
+
+#: the parameters that select the paper's method
+PAPER = {"method": "paper"}
+
+
 def model_hash(det: Any) -> str:
-    """SHA-256 of a fitted detector's model JSON without the run-dependent fields."""
+    """SHA-256 of a fitted detector's model JSON without the run-dependent fields.
+
+    Only the parameters of :data:`REFERENCE_PARAMS` are hashed (the others
+    did not exist when the reference was recorded).
+    """
     data = det.to_dict()
+    data["params"] = {k: v for k, v in data["params"].items() if k in REFERENCE_PARAMS}
     data.pop("library_version", None)
     data["training"].pop("fit_seconds", None)
     text = json.dumps(data, sort_keys=True, allow_nan=False)
@@ -48,8 +74,13 @@ def model_hash(det: Any) -> str:
 
 
 def timeless(text: str) -> str:
-    """Table text with its wall times (``fit 0.316 s``) replaced by ``fit <t> s``."""
-    return re.sub(r"fit [0-9.,]+ s", "fit <t> s", text)
+    """Table text with its wall times (``fit 0.316 s``) replaced by ``fit <t> s``.
+
+    Parameters added after the reference was recorded are dropped from the
+    caption's parameter list (see :data:`REFERENCE_PARAMS`).
+    """
+    text = re.sub(r"fit [0-9.,]+ s", "fit <t> s", text)
+    return re.sub(r", (?!(?:" + "|".join(REFERENCE_PARAMS) + r")=)[a-z_]+=[^,\n]*", "", text)
 
 
 def _recording_factory(params_extra: dict[str, Any], sink: list[str]):
@@ -102,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="record the reference")
     args = parser.parse_args(argv)
-    got = fingerprints()
+    got = fingerprints(extra=PAPER)
     if args.write:
         REFERENCE.parent.mkdir(parents=True, exist_ok=True)
         REFERENCE.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
@@ -116,6 +147,10 @@ def main(argv: list[str] | None = None) -> int:
     for key in want:
         if got.get(key) != want[key]:
             print(f"  {key}", file=sys.stderr)
+            if isinstance(want[key], dict):
+                for sub in want[key]:
+                    if got[key].get(sub) != want[key][sub]:
+                        print(f"    {sub}: {got[key].get(sub)!r}", file=sys.stderr)
     return 1
 
 

@@ -146,7 +146,9 @@ def test_bench_table2_quick_rows_and_timeout(quick_data):
     assert 0 < both["candidates"] < both["n_windows"]
     assert none["n_train"] == round(0.1 * quick_data.n_episodes)
     assert [r["measurement"].split(" [")[0] for r in out["rows"]] == [
-        "10% train, none", "90% train, both"]
+        "10% train, none",
+        "90% train, both",
+    ]
     # a row that cannot finish in time says so instead of hanging
     slow = bench_table2.run(True, quick_data, only_rows=[(0.9, "both")], timeout=0.5)
     assert slow["figures"]["rows"][0]["status"] == "timeout"
@@ -184,9 +186,13 @@ def test_streaming_rows_are_converted():
 
 
 def test_compare_cv_flags_changed_counts():
-    cv = {"data": {"key": "k"}, "params": {"p": 1}, "folds": 10,
-          "average": {"precision": 1.0, "recall": 1.0},
-          "classes": {"a": {"tp": 3, "fp": 0, "fn": 0}}}
+    cv = {
+        "data": {"key": "k"},
+        "params": {"p": 1},
+        "folds": 10,
+        "average": {"precision": 1.0, "recall": 1.0},
+        "classes": {"a": {"tp": 3, "fp": 0, "fn": 0}},
+    }
     prev = {"benchmarks": {"cv": {**cv, "date": "yesterday"}}}
     assert bench_run._compare_cv(prev, cv)["status"] == "ok"
     moved = {**cv, "classes": {"a": {"tp": 2, "fp": 1, "fn": 1}}}

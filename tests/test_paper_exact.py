@@ -27,7 +27,7 @@ def _script():
 def test_paper_method_fingerprints_unchanged():
     mod = _script()
     want = json.loads(mod.REFERENCE.read_text())
-    got = mod.fingerprints()
+    got = mod.fingerprints(extra=mod.PAPER)
     assert got["demo"]["table1"] == want["demo"]["table1"]
     for key in ("evaluate", "demo", "table2"):
         assert got[key] == want[key], f"{key} fingerprints changed"
@@ -43,7 +43,7 @@ def test_model_hash_ignores_run_dependent_fields():
     for s in series[::2]:
         s[20:32, 0] += 4 * np.hanning(12)
     labels = [{"bump"} if i % 2 == 0 else set() for i in range(8)]
-    det = ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5).fit(series, labels)
+    det = ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5, method="paper").fit(series, labels)
     mod = _script()
     h = mod.model_hash(det)
     det.fit_seconds_ += 1.0

@@ -458,13 +458,15 @@ def test_kernels_without_jit(tmp_path):
 # ------------------------------------------------------- fitted detectors
 
 
-@pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
-def test_det_stream_equals_det_detect(metric):
+@pytest.mark.parametrize(
+    ("metric", "method"), [("manhattan", "paper"), ("euclidean", "paper"), ("manhattan", "default")]
+)
+def test_det_stream_equals_det_detect(metric, method):
     import mtshapelets as mts
     from toydata import toy_dataset
 
     series, labels, _ = toy_dataset(seed=5, n=30)
-    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=5, metric=metric)
+    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=5, metric=metric, method=method)
     det.fit(series, labels)
     stream = det.stream()
     assert isinstance(stream, StreamingDetector)
@@ -474,7 +476,10 @@ def test_det_stream_equals_det_detect(metric):
         ref = det.detect(x)
         assert_same(feed(stream, x, "random" if i % 2 else None, rng), ref)
         total += len(ref)
-    # and on one long recording made of all episodes back to back
+    # and on one long recording made of all episodes back to back (the count
+    # cap is per series offline and since the last reset online: off here)
+    det.count_caps_ = {}
+    stream = det.stream()
     long = np.concatenate(series)
     assert_same(feed(stream, long, "random", rng), det.detect(long))
     assert total > 10

@@ -97,7 +97,14 @@ class SeriesBank:
         mean, inv = self.stats(int(q.shape[2]))
         qp = pad_block(q)
         out = _kd.bmd_bank(
-            qp, dims, self.data, mean, inv, self.offsets, self.lengths, euclid,
+            qp,
+            dims,
+            self.data,
+            mean,
+            inv,
+            self.offsets,
+            self.lengths,
+            euclid,
             numba.get_num_threads(),
         )
         return out[:n_cand]

@@ -18,13 +18,16 @@ import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
-from mtshapelets._bank import SeriesBank
+from mtshapelets._bank import SeriesBank, pad_block, znorm_candidates
+from mtshapelets._kernels import matches as _km
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import threshold as _kt
 from mtshapelets._kernels import windows as _kw
 from mtshapelets.candidates import PRUNING, bank_extrema, class_candidates, cluster_sets
+from mtshapelets.detection import merge_gap, minima_order
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Shapelet
 
@@ -34,6 +37,7 @@ __all__ = [
     "SearchState",
     "candidate_lengths",
     "dimension_subsets",
+    "match_counts",
     "probe_stages",
     "resolve_sigma_min",
     "search",
@@ -155,8 +159,30 @@ def resolve_sigma_min(
 
 
 @dataclass(frozen=True)
+class MatchRule:
+    """How a shapelet's matches in a series are found (the detection rule of Alg. 4)."""
+
+    rule: str = "minima"
+    minima_window: float = 0.5
+    merge_window: float = 0.5
+
+    def kernel_rule(self, length: int, euclid: bool) -> tuple[int, int, bool]:
+        """``(RULE_*, order or gap, euclid)`` for ``count_bank``."""
+        if self.rule == "excursion":
+            return (_km.RULE_EXCURSION, merge_gap(length, self.merge_window), euclid)
+        return (_km.RULE_MINIMA, minima_order(length, self.minima_window), euclid)
+
+
+@dataclass(frozen=True)
 class SearchParams:
-    """The hyperparameters the search reads (validated by the estimator)."""
+    """The hyperparameters the search reads (validated by the estimator).
+
+    ``selection="gain"`` is the paper's (highest information gain).  With
+    ``"count"``, every candidate within ``gain_slack`` bits of its class's
+    best gain (at most ``pool_size`` of them, by gain) is kept and the one
+    whose matches (``match_rule``) in the training episodes best fit one
+    match per positive episode and none elsewhere wins (:func:`_count_score`).
+    """
 
     lengths: tuple[int, ...]
     d_max: float
@@ -164,6 +190,20 @@ class SearchParams:
     pruning: str
     euclid: bool
     dens_neg: bool
+    selection: str = "gain"
+    gain_slack: float = 0.0
+    pool_size: int = 0
+    match_rule: MatchRule = field(default_factory=MatchRule)
+
+
+@dataclass
+class _Entry:
+    """A candidate kept for the count-based selection."""
+
+    ig: float
+    dens: float
+    rank: tuple[int, int, int]
+    shapelet: Shapelet
 
 
 @dataclass
@@ -191,6 +231,17 @@ class SearchState:
     floors: dict[str, float] = field(default_factory=dict)
     n_candidates: int = 0
     n_windows: int = 0
+    pool: dict[str, list[_Entry]] = field(default_factory=dict)
+
+    def floor(self, c: str) -> float:
+        """Return the gain a candidate of ``c`` must reach not to be pruned (``-inf``: none yet).
+
+        The best gain so far, less ``gain_slack`` when the count-based
+        selection keeps the near-ties.
+        """
+        f = self.floors.get(c, -np.inf)
+        slack = self.params.gain_slack
+        return f - slack if slack > 0 else f
 
 
 @dataclass(frozen=True)
@@ -202,6 +253,11 @@ class SearchResult:
     n_candidates: int
     n_windows: int
     class_counts: dict[str, int]
+    #: per class, the matches of its shapelet in every training episode
+    #: (``match_rule``); only with ``selection="count"``
+    counts: dict[str, np.ndarray] = field(default_factory=dict)
+    #: per class, the count score of the chosen shapelet (``selection="count"``)
+    scores: dict[str, float] = field(default_factory=dict)
 
 
 def search(
@@ -253,13 +309,104 @@ def search(
             if progress is not None:
                 progress(f"scored {k + 1}/{len(plan)}: dims {dims_t} length {params.lengths[li]}")
     best = state.best
+    shapelets = {c: best[c].shapelet for c in classes if c in best}
+    counts: dict[str, np.ndarray] = {}
+    scores: dict[str, float] = {}
+    if params.selection == "count":
+        for c in shapelets:
+            shapelets[c], counts[c], scores[c] = _select_by_count(state, c)
     return SearchResult(
-        shapelets={c: best[c].shapelet for c in classes if c in best},
+        shapelets=shapelets,
         missing=tuple(c for c in classes if c not in best),
         n_candidates=int(state.n_candidates),
         n_windows=int(state.n_windows),
         class_counts={c: int(y[c].sum()) for c in classes},
+        counts=counts,
+        scores=scores,
     )
+
+
+def match_counts(
+    bank: SeriesBank, shapelets: list[Shapelet], rule: MatchRule, euclid: bool
+) -> np.ndarray:
+    """Count the matches ``(len(shapelets), N)`` of each shapelet in every series of ``bank``.
+
+    The shapelets must share their dims and length.  Their values are
+    z-normalised again, as :func:`~mtshapelets.detection.detect_shapelet`
+    does, so the counts are exactly the events detection finds.
+    """
+    first = shapelets[0]
+    length = first.length
+    values = np.stack([s.values for s in shapelets])
+    q = pad_block(znorm_candidates(values, bank.sigma_min))
+    deltas = np.array([s.delta for s in shapelets])
+    deltas = np.concatenate([deltas, np.full(q.shape[0] - deltas.shape[0], deltas[-1])])
+    out = _km.count_bank(
+        q,
+        np.array(first.dims, dtype=np.int64),
+        bank.data,
+        bank.stats(length),
+        (bank.offsets, bank.lengths),
+        deltas,
+        rule.kernel_rule(length, euclid),
+        numba.get_num_threads(),
+    )
+    return out[: len(shapelets)]
+
+
+def _count_score(counts: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Event F1 of match counts ``(C, N)``: one match per positive episode, none elsewhere.
+
+    Per episode the expected count is 1 if it holds the class, else 0;
+    ``tp = min(m, expected)``, ``fp = max(m - expected, 0)``, ``fn =
+    max(expected - m, 0)``.  A positive episode with three matches earns one
+    true and two false positives: extra matches inside an episode are not free.
+    """
+    want = y.astype(np.int64)[None, :]
+    tp = np.minimum(counts, want).sum(axis=1)
+    fp = np.maximum(counts - want, 0).sum(axis=1)
+    fn = np.maximum(want - counts, 0).sum(axis=1)
+    denom = 2 * tp + fp + fn
+    return np.where(denom > 0, 2 * tp / np.maximum(denom, 1), 0.0)
+
+
+def _select_by_count(state: SearchState, c: str) -> tuple[Shapelet, np.ndarray, float]:
+    """Pick the near-tie of ``c`` of best :func:`_count_score` (then gain, density, order)."""
+    entries = _trim_pool(state, c)
+    best = state.best[c]
+    if not any(e.rank == best.rank for e in entries):
+        entries.append(_Entry(best.ig, best.dens, best.rank, best.shapelet))
+    groups: dict[tuple, list[int]] = {}
+    for k, e in enumerate(entries):
+        groups.setdefault((e.shapelet.dims, e.shapelet.length), []).append(k)
+    counts = np.empty((len(entries), len(state.bank)), dtype=np.int64)
+    rule, euclid = state.params.match_rule, state.params.euclid
+    for rows in groups.values():
+        counts[rows] = match_counts(state.bank, [entries[k].shapelet for k in rows], rule, euclid)
+    score = _count_score(counts, state.y[c])
+    order = sorted(
+        range(len(entries)),
+        key=lambda k: (-score[k], -entries[k].ig, entries[k].dens, entries[k].rank),
+    )
+    k = order[0]
+    shp = entries[k].shapelet
+    prov = dict(shp.provenance)
+    prov["selection"] = "count"
+    prov["count_score"] = float(score[k])
+    prov["near_ties"] = len(entries)
+    shp = Shapelet(shp.label, shp.values, shp.dims, shp.delta, shp.info_gain, shp.density, prov)
+    return shp, counts[k], float(score[k])
+
+
+def _trim_pool(state: SearchState, c: str) -> list[_Entry]:
+    """Cut the pool of ``c`` to the near-ties of the best gain, at most ``pool_size``."""
+    pool = state.pool.get(c, [])
+    top = state.best[c].ig if c in state.best else max((e.ig for e in pool), default=-np.inf)
+    keep = [e for e in pool if e.ig >= top - state.params.gain_slack]
+    keep.sort(key=lambda e: (-e.ig, e.dens, e.rank))
+    keep = keep[: state.params.pool_size]
+    state.pool[c] = keep
+    return list(keep)
 
 
 def _step_candidates(state: SearchState, dims_t, length, extrema, use_cluster) -> dict:
@@ -401,7 +548,7 @@ def _choose(state: SearchState, c: str, cs, q, dmat, rows, local, where) -> None
     di, li, dims_t = where
     # candidates whose best split cannot reach the gain already found are not
     # given a threshold (exact: they cannot win)
-    floor = state.floors.get(c, -np.inf)
+    floor = state.floor(c)
     delta, gain, dens, kind = _kt.train_many(
         np.ascontiguousarray(dmat[rows]), state.y[c], state.params.dens_neg, floor
     )
@@ -410,6 +557,8 @@ def _choose(state: SearchState, c: str, cs, q, dmat, rows, local, where) -> None
     r = int(np.lexsort((local[rows], dens, -gain))[0])
     if kind[r] == _kt.KIND_PRUNED:
         return  # every candidate of this chunk was below the floor
+    if state.params.selection == "count":
+        _keep_near_ties(state, c, cs, q, (delta, gain, dens, kind), rows, local, where)
     g, e = float(gain[r]), float(dens[r])
     rank = (di, li, int(local[rows[r]]))
     cur = state.best.get(c)
@@ -435,6 +584,46 @@ def _choose(state: SearchState, c: str, cs, q, dmat, rows, local, where) -> None
     state.floors[c] = max(state.floors.get(c, -np.inf), g)
 
 
+def _make_shapelet(c: str, cs, values, dims_t, trained: tuple, cand: int) -> Shapelet:
+    """Build the shapelet of candidate ``cand`` of ``cs`` with its threshold ``trained``."""
+    delta, gain, dens, kind = trained
+    return Shapelet(
+        label=c,
+        values=values,
+        dims=dims_t,
+        delta=float(delta),
+        info_gain=float(gain),
+        density=float(np.exp(dens)),
+        provenance={
+            "episode": int(cs.episodes[cand]),
+            "start": int(cs.starts[cand]),
+            "threshold": _THRESHOLD_KINDS[int(kind)],
+            "candidates": len(cs),
+            "candidates_before_clustering": int(cs.n_before_clustering),
+        },
+    )
+
+
+def _keep_near_ties(state: SearchState, c: str, cs, q, trained, rows, local, where) -> None:
+    """Add the candidates of ``rows`` within ``gain_slack`` of the best gain to the pool."""
+    delta, gain, dens, kind = trained
+    di, li, dims_t = where
+    top = max(float(gain.max()), state.floors.get(c, -np.inf))
+    ok = np.flatnonzero((kind != _kt.KIND_PRUNED) & (gain >= top - state.params.gain_slack))
+    if ok.shape[0] == 0:
+        return
+    ok = ok[np.lexsort((local[rows[ok]], dens[ok], -gain[ok]))][: state.params.pool_size]
+    pool = state.pool.setdefault(c, [])
+    for r in ok:
+        cand = int(local[rows[r]])
+        shp = _make_shapelet(
+            c, cs, q[rows[r]].T, dims_t, (delta[r], gain[r], dens[r], kind[r]), cand
+        )
+        pool.append(_Entry(float(gain[r]), float(dens[r]), (di, li, cand), shp))
+    if len(pool) > 4 * state.params.pool_size:
+        _trim_pool(state, c)
+
+
 def _features(state: SearchState, q, dims, owner, order, d0=None) -> np.ndarray:
     """Alg. 2: BMD ``(C, N)`` of the candidates ``q`` to every training series.
 
@@ -456,7 +645,7 @@ def _features(state: SearchState, q, dims, owner, order, d0=None) -> np.ndarray:
     known = np.zeros(0, dtype=np.int64)
     # labels per class of ``order``; classes without a floor never prune
     has_floor = np.array([c in floors for c in order])
-    floor_of = np.array([floors.get(c, -np.inf) for c in order])
+    floor_of = np.array([state.floor(c) for c in order])
     y_all = np.array([state.y[c] for c in order])
     for s, (idx, sub) in enumerate(state.probe):
         if s > 0:

@@ -8,6 +8,14 @@ offsets ``i - k .. i + k`` that exist; as in ``scipy.signal.argrelmin``
 profile is clipped, a match always has a distance strictly below ``delta``.
 The reported event index is the centre of the matched window,
 ``offset + len(s) // 2``.
+
+Two further rules serve the default learner (``docs/decisions/learner-rules.md``):
+
+* ``rule="excursion"``: one event per excursion of the profile below
+  ``delta``; runs closer than ``merge_gap(len(s), merge_window)`` offsets are
+  merged and the event sits at the run's smallest distance;
+* a per-episode count cap (:func:`apply_cap`): at most ``cap`` events of a
+  class per series, those of smallest distance (earlier on ties).
 """
 
 from __future__ import annotations
@@ -16,10 +24,21 @@ import numpy as np
 from numba import njit
 
 from mtshapelets._config import NJIT_FLAGS
+from mtshapelets._kernels.matches import excursion_offsets
 from mtshapelets.distance import distance_profile
 from mtshapelets.shapelet import Event, Shapelet
 
-__all__ = ["detect_shapelet", "minima_order", "relative_minima"]
+__all__ = [
+    "RULES",
+    "apply_cap",
+    "detect_shapelet",
+    "merge_gap",
+    "minima_order",
+    "relative_minima",
+]
+
+#: the detection rules
+RULES = ("minima", "excursion")
 
 
 def minima_order(length: int, minima_window: float) -> int:
@@ -37,6 +56,38 @@ def minima_order(length: int, minima_window: float) -> int:
     if not np.isfinite(minima_window) or minima_window <= 0:
         raise ValueError(f"minima_window must be a positive number, got {minima_window!r}")
     return max(1, int(np.floor(minima_window * length)))
+
+
+def merge_gap(length: int, merge_window: float) -> int:
+    """Largest gap (offsets at or above ``delta``) that the excursion rule bridges.
+
+    ``floor(merge_window * length)``; ``0`` keeps every raw run apart.
+
+    Examples
+    --------
+    >>> merge_gap(33, 0.5), merge_gap(33, 0.0)
+    (16, 0)
+    """
+    if not np.isfinite(merge_window) or merge_window < 0:
+        raise ValueError(f"merge_window must be a number >= 0, got {merge_window!r}")
+    return int(np.floor(merge_window * length))
+
+
+def apply_cap(events: list[Event], cap: int | None) -> list[Event]:
+    """Keep at most ``cap`` events: the smallest distances, earlier on ties, in index order.
+
+    Examples
+    --------
+    >>> ev = [Event("a", 5, 0.3), Event("a", 9, 0.1), Event("a", 20, 0.3)]
+    >>> [e.index for e in apply_cap(ev, 2)]
+    [5, 9]
+    >>> apply_cap(ev, None) == ev
+    True
+    """
+    if cap is None or len(events) <= cap:
+        return events
+    keep = sorted(range(len(events)), key=lambda i: (events[i].distance, events[i].index))[:cap]
+    return [events[i] for i in sorted(keep)]
 
 
 @njit(**NJIT_FLAGS)
@@ -83,10 +134,16 @@ def detect_shapelet(
     sigma_min: float,
     metric: str = "manhattan",
     minima_window: float = 0.5,
+    *,
+    rule: str = "minima",
+    merge_window: float = 0.5,
 ) -> list[Event]:
     """Alg. 4: every occurrence of ``shapelet.label`` in ``series``.
 
     A series shorter than the shapelet has no window and no event.
+    ``rule="minima"`` is the paper's rule (``minima_window`` sets its order);
+    ``rule="excursion"`` gives one event per below-``delta`` excursion, runs
+    closer than :func:`merge_gap` merged (``merge_window``).
 
     Examples
     --------
@@ -96,13 +153,21 @@ def detect_shapelet(
     >>> s = Shapelet("bump", bump[5:24, None], (0,), delta=0.3, info_gain=1.0, density=0.0)
     >>> [(e.index, round(e.distance, 6)) for e in detect_shapelet(s, series, sigma_min=0.1)]
     [(14, 0.0), (43, 0.0)]
+    >>> [e.index for e in detect_shapelet(s, series, sigma_min=0.1, rule="excursion")]
+    [14, 43]
     """
+    if rule not in RULES:
+        raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     series = np.asarray(series, dtype=np.float64)
     length = shapelet.length
     if series.shape[0] < length:
         return []
     prof = distance_profile(shapelet.values, series, shapelet.dims, sigma_min, metric)
-    clipped = np.minimum(prof, shapelet.delta)
-    idx = relative_minima(clipped, minima_order(length, minima_window))
+    if rule == "excursion":
+        gap = merge_gap(length, merge_window)
+        idx = excursion_offsets(prof, float(shapelet.delta), gap)
+    else:
+        clipped = np.minimum(prof, shapelet.delta)
+        idx = relative_minima(clipped, minima_order(length, minima_window))
     half = length // 2
     return [Event(shapelet.label, int(i) + half, float(prof[i])) for i in idx]

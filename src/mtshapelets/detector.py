@@ -7,6 +7,7 @@ and delegates: the search to :mod:`mtshapelets._search`, detection to
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Iterable, Sequence
 from os import PathLike
@@ -18,9 +19,11 @@ from mtshapelets import model_io
 from mtshapelets._bank import SeriesBank, check_metric, check_sigma_min
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, numba_threads
 from mtshapelets._search import (
+    MatchRule,
     SearchParams,
     candidate_lengths,
     dimension_subsets,
+    match_counts,
     probe_stages,
     resolve_sigma_min,
     search,
@@ -28,12 +31,19 @@ from mtshapelets._search import (
 from mtshapelets._validation import TrainingData, check_int, check_series
 from mtshapelets.candidates import PRUNING
 from mtshapelets.dataset import Dataset
-from mtshapelets.detection import detect_shapelet, minima_order
+from mtshapelets.detection import RULES, apply_cap, detect_shapelet, merge_gap, minima_order
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event
 from mtshapelets.streaming import StreamingDetector
 
 __all__ = ["ShapeletEventDetector", "candidate_lengths", "dimension_subsets", "probe_stages"]
+
+#: the learners: their selection, detection rule and count cap
+METHODS = {
+    "paper": {"selection": "gain", "detection": "minima", "count_cap": False},
+    "default": {"selection": "count", "detection": "excursion", "count_cap": True},
+}
+SELECTIONS = ("gain", "count")
 
 
 class ShapeletEventDetector(ParamsMixin):
@@ -72,6 +82,32 @@ class ShapeletEventDetector(ParamsMixin):
     n_jobs : int or None, default None
         Threads for the kernels (``None``/``-1``: all).  Results do not depend
         on it.
+    method : {"default", "paper"}, default "default"
+        ``"paper"``: the paper's learner exactly (highest information gain,
+        relative-minimum detection, no cap).  ``"default"``: the rules below
+        chosen by measurement (``docs/decisions/learner-rules.md``).  The
+        next three parameters override the method's choice when not ``None``.
+    selection : {"gain", "count"} or None, default None
+        ``"gain"``: the candidate of highest information gain.  ``"count"``:
+        among the candidates within ``gain_slack`` bits of the highest gain
+        (at most ``pool_size``), the one whose matches in the training
+        episodes best fit one per episode with the class and none elsewhere
+        (event F1 over the training episodes).
+    detection : {"minima", "excursion"} or None, default None
+        ``"minima"``: Alg. 4's relative minima.  ``"excursion"``: one event
+        per excursion of the distance profile below ``delta``, excursions
+        closer than ``merge_window`` shapelet lengths merged, at the
+        excursion's smallest distance.
+    count_cap : bool or None, default None
+        Keep at most as many events of a class per series as its shapelet
+        matched in any training episode of the class (``count_caps_``).
+    merge_window : float, default 0.5
+        Gap bridged by the excursion rule as a fraction of the shapelet
+        length (0: every raw run is its own event).
+    gain_slack : float, default 0.05
+        Near-tie margin (bits of information gain) of ``selection="count"``.
+    pool_size : int, default 64
+        Most near-ties per class that ``selection="count"`` compares.
 
     Attributes
     ----------
@@ -95,6 +131,9 @@ class ShapeletEventDetector(ParamsMixin):
         Candidates there would be without any pruning.
     fit_seconds_ : float
         Wall time of the last :meth:`fit`.
+    count_caps_ : dict of str to int
+        Per class, the most events one series may give (empty without
+        ``count_cap``).
 
     Examples
     --------
@@ -127,6 +166,13 @@ class ShapeletEventDetector(ParamsMixin):
         minima_window: float = 0.5,
         tie_density: str = "positive",
         n_jobs: int | None = None,
+        method: str = "default",
+        selection: str | None = None,
+        detection: str | None = None,
+        count_cap: bool | None = None,
+        merge_window: float = 0.5,
+        gain_slack: float = 0.05,
+        pool_size: int = 64,
     ) -> None:
         self.sl_max = sl_max
         self.n_lengths = n_lengths
@@ -138,6 +184,13 @@ class ShapeletEventDetector(ParamsMixin):
         self.minima_window = minima_window
         self.tie_density = tie_density
         self.n_jobs = n_jobs
+        self.method = method
+        self.selection = selection
+        self.detection = detection
+        self.count_cap = count_cap
+        self.merge_window = merge_window
+        self.gain_slack = gain_slack
+        self.pool_size = pool_size
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
@@ -169,6 +222,52 @@ class ShapeletEventDetector(ParamsMixin):
             isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, int) or self.n_jobs == 0
         ):
             raise ValueError(f"n_jobs must be None or a non-zero integer, got {self.n_jobs!r}")
+        self._validate_rules()
+
+    def _validate_rules(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {tuple(METHODS)}, got {self.method!r}")
+        if self.selection is not None and self.selection not in SELECTIONS:
+            raise ValueError(
+                f"selection must be None or one of {SELECTIONS}, got {self.selection!r}"
+            )
+        if self.detection is not None and self.detection not in RULES:
+            raise ValueError(f"detection must be None or one of {RULES}, got {self.detection!r}")
+        if self.count_cap is not None and not isinstance(self.count_cap, bool):
+            raise ValueError(f"count_cap must be None, True or False, got {self.count_cap!r}")
+        try:
+            merge_gap(1, float(self.merge_window))
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"merge_window must be a number >= 0, got {self.merge_window!r}"
+            ) from None
+        slack = self.gain_slack
+        if isinstance(slack, bool) or not isinstance(slack, int | float) or not slack >= 0:
+            raise ValueError(f"gain_slack must be a number >= 0 (bits), got {slack!r}")
+        if not np.isfinite(slack):
+            raise ValueError(f"gain_slack must be finite, got {slack!r}")
+        check_int("pool_size", self.pool_size, 1)
+
+    def rules(self) -> dict[str, Any]:
+        """Return the selection, detection rule and count cap in force (method, then overrides).
+
+        Examples
+        --------
+        >>> ShapeletEventDetector(method="paper").rules()
+        {'selection': 'gain', 'detection': 'minima', 'count_cap': False}
+        >>> ShapeletEventDetector(method="paper", count_cap=True).rules()["count_cap"]
+        True
+        """
+        self._validate_rules()
+        out = dict(METHODS[self.method])
+        for key in out:
+            value = getattr(self, key)
+            if value is not None:
+                out[key] = value
+        return out
+
+    def _match_rule(self, rules: dict[str, Any]) -> MatchRule:
+        return MatchRule(rules["detection"], float(self.minima_window), float(self.merge_window))
 
     def _check_fitted(self) -> None:
         check_is_fitted(self, "shapelets_")
@@ -219,6 +318,7 @@ class ShapeletEventDetector(ParamsMixin):
             )
         given = None if self.sigma_min is None else check_sigma_min(self.sigma_min)
         sigma_min = resolve_sigma_min(given, data.series, data.label_sets, lengths[0])
+        rules = self.rules()
         params = SearchParams(
             lengths=lengths,
             d_max=float(self.d_max),
@@ -227,9 +327,20 @@ class ShapeletEventDetector(ParamsMixin):
             euclid=self.metric == "euclidean",
             dens_neg=self.tie_density == "negative",
         )
+        if rules["selection"] == "count":
+            params = dataclasses.replace(
+                params,
+                selection="count",
+                gain_slack=float(self.gain_slack),
+                pool_size=int(self.pool_size),
+                match_rule=self._match_rule(rules),
+            )
         with numba_threads(self.n_jobs):
             bank = SeriesBank(data.series, sigma_min)
             found = search(bank, data.label_sets, data.classes, params, progress)
+            caps = {}
+            if rules["count_cap"]:
+                caps = self._caps(bank, data.label_sets, found, rules)
         if not found.shapelets:
             raise DataError(
                 "no class could be learned: every episode with a label is shorter than "
@@ -247,8 +358,25 @@ class ShapeletEventDetector(ParamsMixin):
         self.n_windows_ = found.n_windows
         self.n_train_ = len(data.series)
         self.class_counts_ = found.class_counts
+        self.count_caps_ = caps
         self.fit_seconds_ = time.perf_counter() - t0
         return self
+
+    def _caps(self, bank, label_sets, found, rules) -> dict[str, int]:
+        """Return the most matches of each class's shapelet in one training episode of the class."""
+        caps = {}
+        euclid = self.metric == "euclidean"
+        for c, shp in found.shapelets.items():
+            counts = found.counts.get(c)
+            if counts is None:
+                counts = match_counts(bank, [shp], self._match_rule(rules), euclid)[0]
+            pos = np.array([c in lab for lab in label_sets])
+            caps[c] = max(1, int(counts[pos].max()))
+        return caps
+
+    def _caps_in_force(self, rules: dict[str, Any]) -> dict[str, int]:
+        """Return the fitted caps when the count cap is on (else none)."""
+        return getattr(self, "count_caps_", {}) if rules["count_cap"] else {}
 
     # -------------------------------------------------------------- inference
     def _check_input(self, series: object, where: str = "series") -> np.ndarray:
@@ -273,12 +401,20 @@ class ShapeletEventDetector(ParamsMixin):
         self._check_fitted()
         t = self._check_input(series)
         events: list[Event] = []
+        rules = self.rules()
+        rule = rules["detection"]
+        caps = self._caps_in_force(rules)
         for c in self.classes_:
-            events.extend(
-                detect_shapelet(
-                    self.shapelets_[c], t, self.sigma_min_, self.metric, float(self.minima_window)
-                )
+            found = detect_shapelet(
+                self.shapelets_[c],
+                t,
+                self.sigma_min_,
+                self.metric,
+                float(self.minima_window),
+                rule=rule,
+                merge_window=float(self.merge_window),
             )
+            events.extend(apply_cap(found, caps.get(c)))
         events.sort(key=lambda e: (e.index, e.label))
         return events
 
@@ -316,12 +452,17 @@ class ShapeletEventDetector(ParamsMixin):
     def stream(self):
         """Return a :class:`~mtshapelets.StreamingDetector` running this model online."""
         self._check_fitted()
+        rules = self.rules()
+        caps = self._caps_in_force(rules)
         return StreamingDetector(
             [self.shapelets_[c] for c in self.classes_],
             sigma_min=self.sigma_min_,
             metric=self.metric,
             minima_window=float(self.minima_window),
             n_dims=self.n_dims_,
+            rule=rules["detection"],
+            merge_window=float(self.merge_window),
+            count_caps=[caps.get(c) for c in self.classes_],
         )
 
     # ------------------------------------------------------------ persistence

@@ -12,7 +12,11 @@ Schema (version 1)::
                   "unlearned_classes": []},
      "classes": {"wipe_start": {"dims": [2], "length": 16, "values": [[...], ...],
                                 "delta": 0.41, "info_gain": 0.97, "density": 0.12,
-                                "provenance": {"episode": 17, "start": 40, ...}}}}
+                                "provenance": {"episode": 17, "start": 40, ...},
+                                "count_cap": 2}}}
+
+``count_cap`` (the most events of the class per series) is written only
+when the model has one (``count_cap`` on, ``docs/decisions/learner-rules.md``).
 
 Floats are written with ``repr`` precision, so a loaded model equals the saved
 one bit for bit.  A non-finite density (degenerate threshold) is written as
@@ -59,6 +63,9 @@ def model_to_dict(det: Any) -> dict[str, Any]:
             "density": _float_out(s.density),
             "provenance": dict(s.provenance),
         }
+        cap = getattr(det, "count_caps_", {}).get(c)
+        if cap is not None:
+            classes[c]["count_cap"] = int(cap)
     return {
         "format": FORMAT,
         "schema_version": MODEL_SCHEMA_VERSION,
@@ -157,6 +164,7 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
     if not isinstance(classes, dict) or not classes:
         raise ModelError(f"{where}: 'classes' must be a non-empty object")
     shapelets = {}
+    caps = {}
     for label, spec in classes.items():
         w = f"{where}: class {label!r}"
         dims = _get(spec, "dims", w)
@@ -174,6 +182,8 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
                 raise ModelError(f"{w}: values row {r} must hold {len(dims_t)} numbers")
             for v in row:
                 _num(v, f"{w}: values row {r}")
+        if "count_cap" in spec:
+            caps[str(label)] = _int(spec["count_cap"], f"{w}: count_cap", 1)
         provenance = spec.get("provenance", {})
         if not isinstance(provenance, dict):
             raise ModelError(f"{w}: 'provenance' must be an object")
@@ -190,6 +200,7 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
         )
     det.classes_ = tuple(sorted(shapelets))
     det.shapelets_ = {c: shapelets[c] for c in det.classes_}
+    det.count_caps_ = caps
     det.sigma_min_ = sigma_min
     det.n_dims_ = n_dims
     rate = data.get("rate")

@@ -72,7 +72,7 @@ from mtshapelets._bank import check_metric, check_sigma_min
 from mtshapelets._clock import grid_step
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import streaming as _kst
-from mtshapelets.detection import minima_order
+from mtshapelets.detection import RULES, merge_gap, minima_order
 from mtshapelets.errors import DataError, TimeStampWarning
 from mtshapelets.shapelet import Event, Shapelet
 
@@ -89,6 +89,11 @@ __all__ = [
 MAX_GAP_SHAPELETS = 2.0
 
 _F64 = np.dtype(np.float64)
+
+#: with the excursion rule, the clock keeps the times of this many longest
+#: shapelet lengths beyond the latency (an excursion longer than that gets the
+#: time of a later sample)
+_EXCURSION_RING = 64
 
 _SIG_ONE = types.int64(types.float64[:], types.float64[::1], types.int64[::1])
 
@@ -277,8 +282,13 @@ class StreamingDetector:
         n_dims: int,
         rate: float | None = None,
         max_gap: float | None = None,
+        rule: str = "minima",
+        merge_window: float = 0.5,
+        count_caps: Sequence[int | None] | None = None,
     ) -> None:
         euclid = check_metric(metric)
+        if rule not in RULES:
+            raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
         sig = check_sigma_min(sigma_min)
         if isinstance(n_dims, bool) or not isinstance(n_dims, int | np.integer) or n_dims < 1:
             raise ValueError(f"n_dims must be a positive integer, got {n_dims!r}")
@@ -300,10 +310,18 @@ class StreamingDetector:
         self._metric = metric
         self._minima_window = float(minima_window)
         self._n_dims = n_dims
-        orders = [minima_order(s.length, minima_window) for s in shps]
+        self._rule = rule
+        self._merge_window = float(merge_window)
+        if rule == "excursion":
+            orders = [merge_gap(s.length, merge_window) for s in shps]
+        else:
+            orders = [minima_order(s.length, minima_window) for s in shps]
         self._orders = tuple(orders)
         self._half = tuple(s.length // 2 for s in shps)
-        self._F, self._I = self._pack(shps, orders, sig, euclid, n_dims)
+        self._caps = self._check_caps(count_caps, len(shps))
+        self._emitted = [0] * len(shps)
+        self._capping = any(c is not None for c in self._caps)
+        self._F, self._I = self._pack(shps, orders, sig, euclid, n_dims, rule == "excursion")
         n_shp = len(shps)
         o = int(self._I[_kst.H_I_OUT])
         self._out_i = self._I[o : o + 3 * n_shp].reshape(n_shp, 3)
@@ -313,6 +331,20 @@ class StreamingDetector:
         self._rate, self._max_gap = self._check_clock(rate, max_gap)
         self._fill = "linear"  # measured against "hold": docs/decisions/streaming-clock.md
         self._clock: _Clock | None = None  # set by the first update with times
+
+    @staticmethod
+    def _check_caps(count_caps: object, n_shp: int) -> tuple[int | None, ...]:
+        if count_caps is None:
+            return (None,) * n_shp
+        caps = tuple(count_caps)  # type: ignore[arg-type]
+        if len(caps) != n_shp:
+            raise ValueError(
+                f"count_caps must hold one entry per shapelet ({n_shp}), got {len(caps)}"
+            )
+        for c in caps:
+            if c is not None and (isinstance(c, bool) or not isinstance(c, int) or c < 1):
+                raise ValueError(f"count_caps entries must be None or integers >= 1, got {c!r}")
+        return caps
 
     def _check_clock(
         self, rate: float | None, max_gap: float | None
@@ -367,12 +399,20 @@ class StreamingDetector:
             n_dims=base.n_dims,
             rate=rate,
             max_gap=max_gap,
+            rule=base._rule,
+            merge_window=base._merge_window,
+            count_caps=base._caps,
         )
 
     # ------------------------------------------------------------------ state
     @staticmethod
     def _pack(
-        shps: tuple[Shapelet, ...], orders: list[int], sigma_min: float, euclid: bool, dd: int
+        shps: tuple[Shapelet, ...],
+        orders: list[int],
+        sigma_min: float,
+        euclid: bool,
+        dd: int,
+        excursion: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Lay the whole state out in one float and one int array (see the kernel module)."""
         n_shp = len(shps)
@@ -392,14 +432,16 @@ class StreamingDetector:
             row[_kst.S_CELL] = len(cell_keys)
             row[_kst.S_Q] = q_off
             row[_kst.S_HIST] = h_off
-            row[_kst.S_HLEN] = 2 * order + 1
+            hlen = 1 if excursion else 2 * order + 1
+            row[_kst.S_HLEN] = hlen
+            row[_kst.S_RULE] = _kst.RULE_EXCURSION if excursion else _kst.RULE_MINIMA
             shp_rows.append(row)
             for x, dim in enumerate(s.dims):
                 cell_keys.append((length, dim))
                 # the offline path z-normalises the (already normalised) values again
                 q_parts.append(_ks.znorm_1d(np.ascontiguousarray(s.values[:, x]), sigma_min))
             q_off += length * len(s.dims)
-            h_off += 2 * order + 1
+            h_off += hlen
         # the window statistics of each distinct (length, dim) are computed once
         # per sample and shared by every shapelet column that needs them
         for key in sorted(set(cell_keys)):
@@ -416,6 +458,7 @@ class StreamingDetector:
             "sc": n_pair,
             "outd": n_shp,
             "sigma": 1,
+            "run": n_shp,
         }
         f_at: dict[str, int] = {}
         pos = 0
@@ -434,6 +477,7 @@ class StreamingDetector:
             "pair": 2 * n_pair,
             "cell": 2 * len(cells),
             "out": 3 * n_shp,
+            "run": 3 * n_shp,
         }
         i_at: dict[str, int] = {}
         pos = 0
@@ -460,6 +504,8 @@ class StreamingDetector:
             _kst.H_I_PAIR: i_at["pair"],
             _kst.H_I_CELL: i_at["cell"],
             _kst.H_I_OUT: i_at["out"],
+            _kst.H_F_RUN: f_at["run"],
+            _kst.H_I_RUN: i_at["run"],
         }
         for key, value in header.items():
             I[key] = value
@@ -526,11 +572,14 @@ class StreamingDetector:
         """Per label, the latency (samples) of every event confirmed by :meth:`update`.
 
         ``k + l - 1 - l // 2`` (:func:`confirmation_latency`); with several
-        shapelets of one label, the largest.
+        shapelets of one label, the largest.  With the excursion rule, the
+        latency of an excursion one offset long (``merge_gap + 1 + l - 1 -
+        l // 2``); longer excursions are reported later.
         """
         out: dict[str, int] = {}
+        extra = 1 if self._rule == "excursion" else 0
         for s, k, h in zip(self._shapelets, self._orders, self._half, strict=True):
-            out[s.label] = max(out.get(s.label, 0), k + s.length - 1 - h)
+            out[s.label] = max(out.get(s.label, 0), k + extra + s.length - 1 - h)
         return out
 
     @property
@@ -625,7 +674,12 @@ class StreamingDetector:
                     f"this stream was fed {self.n_seen} samples without times; call reset() "
                     "before feeding samples with times"
                 )
-            self._clock = _Clock(self.max_latency + 2)
+            ring = self.max_latency + 2
+            if self._rule == "excursion":
+                # an excursion is reported after it ends: keep the times of
+                # the samples of long excursions too
+                ring += _EXCURSION_RING * max(s.length for s in self._shapelets)
+            self._clock = _Clock(ring)
         return self._clock
 
     def _as_timed_block(self, x: object, t: object) -> tuple[np.ndarray, np.ndarray]:
@@ -809,11 +863,24 @@ class StreamingDetector:
         rows = out_i[:n].tolist()
         dist = out_d[:n].tolist()
         events = [
-            (at, off + half[s], labels[s], d) for (s, off, at), d in zip(rows, dist, strict=True)
+            (at, off + half[s], labels[s], d, s) for (s, off, at), d in zip(rows, dist, strict=True)
         ]
         if n > 1:
             events.sort(key=lambda e: (e[0], e[1], e[2]))
-        return [Event(lab, idx, d, at - idx) for at, idx, lab, d in events]
+        if self._capping:
+            events = self._capped(events)
+        return [Event(lab, idx, d, at - idx) for at, idx, lab, d, _ in events]
+
+    def _capped(self, events: list[tuple]) -> list[tuple]:
+        """Drop the events beyond their shapelet's cap since the last reset (confirmation order)."""
+        keep = []
+        for e in events:
+            s = e[4]
+            self._emitted[s] += 1
+            cap = self._caps[s]
+            if cap is None or self._emitted[s] <= cap:
+                keep.append(e)
+        return keep
 
     # ------------------------------------------------------------ end, reset
     def finish(self) -> list[Event]:
@@ -844,12 +911,20 @@ class StreamingDetector:
 
     def _finish_raw(self) -> list[Event]:
         """Return the events among the last offsets; the detector (not the clock) restarts."""
-        cap = sum(self._orders)
+        cap = sum(self._orders) + len(self._shapelets)
         out_i = np.empty((cap, 3), dtype=np.int64)
         out_d = np.empty(cap)
         n = _kst.finish(self._F, self._I, out_i, out_d)
+        events = self._events(out_i, out_d, n) if n else []
+        self._restart()
+        return events
+
+    def _restart(self) -> None:
+        """Empty the detector (not the clock): sample 0, no open excursion, caps counted anew."""
         self._I[_kst.H_N] = 0
-        return self._events(out_i, out_d, n) if n else []
+        r = int(self._I[_kst.H_I_RUN])
+        self._I[r : r + 3 * len(self._shapelets)] = 0
+        self._emitted = [0] * len(self._shapelets)
 
     def reset(self) -> None:
         """Forget the stream: the next sample is sample 0 of a new series.
@@ -865,7 +940,7 @@ class StreamingDetector:
         0
         """
         # every other value is written before it is read again
-        self._I[_kst.H_N] = 0
+        self._restart()
         self._clock = None
 
 

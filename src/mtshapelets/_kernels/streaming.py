@@ -14,6 +14,8 @@ the whole update must stay below 10 µs):
   distance-profile values (what the relative-minimum rule of order ``k``
   needs);
 * ``q``    the z-normalised shapelets, one row of ``l`` values per dimension;
+* ``run`` per shapelet the smallest distance of its open excursion (the
+  excursion rule, :mod:`mtshapelets._kernels.matches`);
 * ``delta`` per shapelet; ``mu``/``sc`` scratch for the window statistics of
   every distinct ``(length, dimension)`` pair; ``outd`` the distances of the
   events confirmed by the last single-sample update; ``sigma_min``.
@@ -21,8 +23,10 @@ the whole update must stay below 10 µs):
 ``I`` (int64) holds the header (below), a table of shapelets
 (:data:`SHP_FIELDS` entries each), a table of distinct ``(length, dim)``
 pairs, a table mapping every (shapelet, dimension) cell to its pair and
-series column, and the event output of the last single-sample update
-(``(shapelet, offset, arrival)`` triples).
+series column, the event output of the last single-sample update
+(``(shapelet, offset, arrival)`` triples) and, per shapelet, the state of its
+open excursion (open flag, offset of its smallest distance, last offset
+below ``delta``).
 
 Every profile value is computed with exactly the arithmetic of the offline
 kernels (:func:`mtshapelets._kernels.stats.window_mean_std`: the sum then the
@@ -63,7 +67,9 @@ H_I_SHP = 14
 H_I_PAIR = 15
 H_I_CELL = 16
 H_I_OUT = 17
-HEADER = 18
+H_F_RUN = 18
+H_I_RUN = 19
+HEADER = 20
 
 # --- one row of the shapelet table -----------------------------------------
 S_LEN = 0  # l
@@ -72,8 +78,12 @@ S_ORDER = 2  # order of the relative-minimum rule
 S_CELL = 3  # first row in the cell table
 S_Q = 4  # offset of its values in the q region
 S_HIST = 5  # offset of its ring in the hist region
-S_HLEN = 6  # ring size 2 * order + 1
-SHP_FIELDS = 7
+S_HLEN = 6  # ring size 2 * order + 1 (1 for the excursion rule)
+S_RULE = 7  # RULE_MINIMA or RULE_EXCURSION; with the latter S_ORDER holds the merge gap
+SHP_FIELDS = 8
+
+RULE_MINIMA = 0
+RULE_EXCURSION = 1
 
 
 @njit(**NJIT_FLAGS)
@@ -195,8 +205,18 @@ def _step(
         if euclid:
             val = np.sqrt(val)
         delta = F[f_delta + s_idx]
-        clipped = val if val < delta else delta  # np.minimum(profile, delta)
         o = avail - length  # offset of the newest window
+        if I[base + S_RULE] == RULE_EXCURSION:
+            if _excursion_step(F, I, s_idx, o, val, delta, order):
+                r = I[H_I_RUN] + 3 * s_idx
+                out_i[n_out, 0] = s_idx
+                out_i[n_out, 1] = I[r + 1]
+                out_i[n_out, 2] = n
+                out_d[n_out] = F[I[H_F_RUN] + s_idx]
+                n_out += 1
+                I[r] = 0
+            continue
+        clipped = val if val < delta else delta  # np.minimum(profile, delta)
         F[h0 + o % hlen] = clipped
         # offset o - order now has its whole right-hand side
         i = o - order
@@ -208,6 +228,33 @@ def _step(
             n_out += 1
     I[H_N] = avail
     return n_out
+
+
+@njit(**NJIT_FLAGS)
+def _excursion_step(
+    F: np.ndarray, I: np.ndarray, s_idx: int, o: int, val: float, delta: float, gap: int
+) -> bool:
+    """Feed profile offset ``o`` to the open excursion; True when it has just closed.
+
+    As :func:`mtshapelets._kernels.matches.excursion_offsets`: a value below
+    ``delta`` within ``gap`` offsets of the last one extends the excursion
+    (its smallest distance, the first on ties, is kept), else opens one; the
+    excursion closes at the first offset more than ``gap`` after its last.
+    """
+    r = I[H_I_RUN] + 3 * s_idx
+    f = I[H_F_RUN] + s_idx
+    if val < delta:
+        if I[r] == 1:
+            if val < F[f]:
+                F[f] = val
+                I[r + 1] = o
+        else:
+            I[r] = 1
+            F[f] = val
+            I[r + 1] = o
+        I[r + 2] = o
+        return False
+    return I[r] == 1 and o - I[r + 2] > gap
 
 
 @njit(**NJIT_FLAGS)
@@ -255,7 +302,7 @@ def finish(F: np.ndarray, I: np.ndarray, out_i: np.ndarray, out_d: np.ndarray) -
     Offsets ``i <= m - 1 - order`` were decided by :func:`_step`; the rest
     (``i <= m - 2``, never the last offset) compare only with the offsets
     that exist, as ``argrelmin(mode="clip")`` does.  ``out_*`` hold
-    ``sum(order)`` events.
+    ``sum(order)`` events plus one per shapelet (its open excursion).
     """
     n = I[H_N]
     f_hist = I[H_F_HIST]
@@ -268,6 +315,16 @@ def finish(F: np.ndarray, I: np.ndarray, out_i: np.ndarray, out_d: np.ndarray) -
         h0 = f_hist + I[base + S_HIST]
         hlen = I[base + S_HLEN]
         m = n - length + 1
+        if I[base + S_RULE] == RULE_EXCURSION:
+            r = I[H_I_RUN] + 3 * s_idx
+            if I[r] == 1:
+                out_i[n_out, 0] = s_idx
+                out_i[n_out, 1] = I[r + 1]
+                out_i[n_out, 2] = n - 1
+                out_d[n_out] = F[I[H_F_RUN] + s_idx]
+                n_out += 1
+                I[r] = 0
+            continue
         for i in range(max(1, m - order), m - 1):
             if _is_minimum(F, h0, hlen, i, max(0, i - order), m - 1):
                 out_i[n_out, 0] = s_idx

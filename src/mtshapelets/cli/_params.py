@@ -26,7 +26,31 @@ _OPTIONS: dict[str, str] = {
     "--metric": "metric",
     "--minima-window": "minima_window",
     "--n-jobs": "n_jobs",
+    "--method": "method",
+    "--selection": "selection",
+    "--detection": "detection",
+    "--count-cap": "count_cap",
+    "--merge-window": "merge_window",
 }
+
+#: the learners of ``--method`` (the detector's ``method``)
+METHODS = ("default", "paper")
+
+
+def method_arg(text: str) -> str:
+    """Parse ``--method`` (an argparse ``type``): one line names the choices."""
+    if text not in METHODS:
+        raise argparse.ArgumentTypeError(
+            f"unknown method {text!r}: choose 'default' (the default learner) or 'paper' "
+            "(the paper's method exactly)"
+        )
+    return text
+
+
+def _on_off(text: str) -> bool:
+    if text not in ("on", "off"):
+        raise argparse.ArgumentTypeError(f"expected 'on' or 'off', got {text!r}")
+    return text == "on"
 
 
 def _int(text: str, minimum: int, what: str) -> int:
@@ -155,6 +179,37 @@ def add_learning_arguments(parser: argparse.ArgumentParser) -> None:
         type=positive_float,
         metavar="F",
         help="relative-minimum window of detection as a fraction of len(s) (default 0.5)",
+    )
+    g.add_argument(
+        "--method",
+        type=method_arg,
+        metavar="M",
+        help="learner: 'default' (count-aware selection, one event per excursion, count "
+        "cap) or 'paper' (the paper's method exactly); default: default",
+    )
+    g.add_argument(
+        "--selection",
+        choices=("gain", "count"),
+        help="override the method's shapelet selection (information gain, or match "
+        "counts among near-ties)",
+    )
+    g.add_argument(
+        "--detection",
+        choices=("minima", "excursion"),
+        help="override the method's detection rule (relative minima, or one event per "
+        "below-delta excursion)",
+    )
+    g.add_argument(
+        "--count-cap",
+        type=_on_off,
+        metavar="on|off",
+        help="override the method's per-series count cap",
+    )
+    g.add_argument(
+        "--merge-window",
+        type=nonnegative_float,
+        metavar="F",
+        help="gap the excursion rule bridges, as a fraction of len(s) (default 0.5)",
     )
     g.add_argument(
         "--n-jobs",

@@ -22,8 +22,15 @@ from mtshapelets.cli._params import add_quiet_argument, folds_arg, nonnegative_i
 
 HELP = "simulate the default data set, cross-validate, print Table I, write the report"
 
-#: The paper's Table I parameters (its caption).
-TABLE1_PARAMS = {"d_max": 0.5, "sigma_min": 0.325, "w_ext": 25, "n_lengths": 3, "sl_max": 50}
+#: The paper's Table I parameters (its caption), with the paper's method.
+TABLE1_PARAMS = {
+    "d_max": 0.5,
+    "sigma_min": 0.325,
+    "w_ext": 25,
+    "n_lengths": 3,
+    "sl_max": 50,
+    "method": "paper",
+}
 
 #: Table II variants: (fractions, pruning modes, full).
 TABLE2_CHOICES = {
@@ -145,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         cv=cv,
         table2=choice is not None,
         full=full,
-        table2_params=TABLE2_PARAMS,
+        table2_params={**TABLE2_PARAMS, "method": "paper"},
         table2_fractions=fractions,
         table2_modes=modes,
         table2_note=note,

@@ -1,0 +1,156 @@
+r"""Measure the default learner's rules, alone and together (docs/decisions/learner-rules.md).
+
+For each scenario and data-set seed: simulate the data set, split it into the
+10 folds of ``cross_validate(ds, folds=10, seed=0)`` and, per fold, fit three
+models on the training episodes: the paper's selection (``selection="gain"``)
+and the count-based selection counted with each detection rule
+(``selection="count"``, ``detection="minima"`` / ``"excursion"``).  Each
+model is then scored on the test episodes with each detection rule it can
+use, with and without the count cap (the caps are computed from the training
+episodes exactly as ``fit`` does), so one fold gives the eight variants
+
+    selection in {gain, count} x detection in {minima, excursion} x cap in {off, on}
+
+(``gain / minima / off`` is ``method="paper"``; ``count / excursion / on``
+is ``method="default"``).  Counts are summed over folds per class, as
+``cross_validate`` does.  Each finished (scenario, seed) is appended as one
+JSON line to ``--out``; ``--table`` prints the Markdown table of a file.
+
+Usage::
+
+    PYTHONPATH=src python scripts/measure_learner_rules.py --scenario default hard \
+        --seeds 0 1 2 --out learner_rules.jsonl
+    PYTHONPATH=src python scripts/measure_learner_rules.py --table learner_rules.jsonl
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mtshapelets import ShapeletEventDetector
+from mtshapelets._bank import SeriesBank
+from mtshapelets.evaluation.metrics import EvaluationResult, _score
+from mtshapelets.evaluation.splits import kfold_indices
+from mtshapelets.simulation import simulate_wiping
+
+#: (selection, detection used for counting) of the models fitted per fold
+FITS = (("gain", None), ("count", "minima"), ("count", "excursion"))
+
+
+def _variants(selection: str, counted: str | None):
+    """Return the (detection, cap) pairs a fitted model is scored with."""
+    rules = ("minima", "excursion") if counted is None else (counted,)
+    return [(rule, cap) for rule in rules for cap in (False, True)]
+
+
+def _caps(det: ShapeletEventDetector, train, rule: str) -> dict[str, int]:
+    det.set_params(detection=rule, count_cap=True)
+    bank = SeriesBank(train.series, det.sigma_min_)
+
+    class _Found:
+        shapelets = det.shapelets_
+        counts: dict = {}  # noqa: RUF012
+
+    return det._caps(bank, train.labels, _Found, det.rules())
+
+
+def measure(scenario: str, seed: int, episodes: int, folds: int, params: dict) -> dict:
+    """One data set: summed counts per variant."""
+    ds = simulate_wiping(episodes, seed=seed, scenario=scenario)
+    parts: dict[str, list[EvaluationResult]] = {}
+    fit_s: dict[str, list[float]] = {}
+    for train_idx, test_idx in kfold_indices(len(ds), folds, seed=0):
+        train, test = ds.subset(train_idx), ds.subset(test_idx)
+        for selection, counted in FITS:
+            det = ShapeletEventDetector(
+                **params,
+                method="paper",
+                selection=selection,
+                detection=counted or "minima",
+                count_cap=False,
+            )
+            t0 = time.perf_counter()
+            det.fit(train.series, train.labels)
+            fit_s.setdefault(selection + "/" + str(counted), []).append(time.perf_counter() - t0)
+            for rule, cap in _variants(selection, counted):
+                det.count_caps_ = _caps(det, train, rule) if cap else {}
+                det.set_params(detection=rule, count_cap=cap)
+                key = f"{selection}/{rule}/{'cap' if cap else 'nocap'}"
+                parts.setdefault(key, []).append(_score(det, test))
+    out = {"scenario": scenario, "seed": seed, "episodes": episodes, "variants": {}}
+    for key, evs in parts.items():
+        ev = EvaluationResult.sum(evs)
+        out["variants"][key] = {
+            "precision": ev.average["precision"],
+            "recall": ev.average["recall"],
+            "classes": {
+                c: {"precision": m.precision, "recall": m.recall} for c, m in ev.classes.items()
+            },
+        }
+    out["fit_seconds"] = {k: float(np.mean(v)) for k, v in fit_s.items()}
+    return out
+
+
+def table(rows: list[dict]) -> str:
+    """Markdown: per scenario and variant, means over seeds and the per-class minimum."""
+    lines = [
+        "| scenario | selection | detection | cap | precision | recall | min class P | "
+        "min class R | seeds |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for sc in dict.fromkeys(r["scenario"] for r in rows):
+        sel = [r for r in rows if r["scenario"] == sc]
+        for key in sel[0]["variants"]:
+            vs = [r["variants"][key] for r in sel]
+            p = np.mean([v["precision"] for v in vs])
+            q = np.mean([v["recall"] for v in vs])
+            classes = vs[0]["classes"]
+            minp = min(
+                np.nanmean([v["classes"][c]["precision"] or np.nan for v in vs]) for c in classes
+            )
+            minr = min(
+                np.nanmean([v["classes"][c]["recall"] or np.nan for v in vs]) for c in classes
+            )
+            s, d, cap = key.split("/")
+            name = {"gain/minima/nocap": " (paper)", "count/excursion/cap": " (default)"}
+            lines.append(
+                f"| {sc} | {s} | {d} | {cap}{name.get(key, '')} | {p:.3f} | {q:.3f} | "
+                f"{minp:.3f} | {minr:.3f} | {','.join(str(r['seed']) for r in sel)} |"
+            )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the measurement or print the table of a results file."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", nargs="+", default=["default", "hard"])
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    ap.add_argument("--episodes", type=int, default=460)
+    ap.add_argument("--folds", type=int, default=10)
+    ap.add_argument("--out", type=Path, default=Path("learner_rules.jsonl"))
+    ap.add_argument("--n-jobs", type=int, default=1, help="kernel threads per fit")
+    ap.add_argument("--table", type=Path, default=None, help="print the table of this file")
+    args = ap.parse_args(argv)
+    if args.table is not None:
+        rows = [json.loads(line) for line in args.table.read_text().splitlines() if line]
+        print(table(rows))
+        return 0
+    for seed in args.seeds:
+        for sc in args.scenario:
+            t0 = time.perf_counter()
+            row = measure(sc, seed, args.episodes, args.folds, {"n_jobs": args.n_jobs})
+            row["seconds"] = time.perf_counter() - t0
+            with args.out.open("a") as fh:
+                fh.write(json.dumps(row) + "\n")
+            print(f"{sc} seed {seed}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
