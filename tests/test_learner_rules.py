@@ -282,3 +282,27 @@ def test_model_json_round_trip_caps():
     data["classes"]["w"]["count_cap"] = 0
     with pytest.raises(ModelError, match="count_cap"):
         model_from_dict(data, ShapeletEventDetector)
+
+
+# ------------------------------------------------------------ command line
+
+
+def test_cli_method_paper_and_unknown_method(capsys, tmp_path):
+    from mtshapelets import Dataset, Episode
+    from mtshapelets.cli import main
+    from mtshapelets.io import save_db_csv
+
+    series, labels = double_dip_data(n=12)
+    ds = Dataset([Episode(x, lab) for x, lab in zip(series, labels, strict=True)])
+    path = tmp_path / "d.csv"
+    save_db_csv(ds, path)
+    out = tmp_path / "m.json"
+    small = ["--sl-max", "16", "--n-lengths", "1", "--w-ext", "4", "--sigma-min", "0.2"]
+    assert main(["fit", str(path), "-o", str(out), "-q", "--method", "paper", *small]) == 0
+    data = json.loads(out.read_text())
+    assert data["params"]["method"] == "paper"
+    assert "count_cap" not in data["classes"]["w"]
+    capsys.readouterr()
+    rc = main(["fit", str(path), "-o", str(out), "-q", "--method", "best"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc != 0 and len(err) <= 2 and "unknown method 'best'" in err[-1]

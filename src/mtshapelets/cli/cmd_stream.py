@@ -389,6 +389,13 @@ def run(args: argparse.Namespace) -> int:
 
     det = ShapeletEventDetector.load(args.model)
     rate = _model_rate(det, args.rate)
+    if det.rules()["count_cap"] and getattr(det, "count_caps_", {}):
+        # the offline cap needs the whole episode: say what runs instead
+        sys.stderr.write(
+            "note: the model's per-episode count cap keeps the events of smallest distance of "
+            "a whole episode; a stream cannot wait for those, so it keeps each class's first "
+            "events up to the cap since the stream began or last reset (a gap)\n"
+        )
     printer = _Printer(sys.stdout, rate)
     try:
         if args.bag is not None:
