@@ -39,34 +39,13 @@ TABLE1 = {"d_max": 0.5, "sigma_min": 0.325, "w_ext": 25, "n_lengths": 3, "sl_max
 TABLE2 = {"d_max": 0.5, "sigma_min": 0.4, "n_lengths": 3, "w_ext": 25, "sl_max": 50}
 
 
-#: the detector parameters when the reference was recorded; parameters added
-#: later (the default learner's, issue 12) are left out of the hash, so that
-#: ``method="paper"`` must reproduce every recorded model exactly
-REFERENCE_PARAMS = (
-    "sl_max",
-    "n_lengths",
-    "d_max",
-    "sigma_min",
-    "w_ext",
-    "pruning",
-    "metric",
-    "minima_window",
-    "tie_density",
-    "n_jobs",
-)
-
-#: the parameters that select the paper's method
+#: the parameters that select the paper's method (its models leave them out)
 PAPER = {"method": "paper"}
 
 
 def model_hash(det: Any) -> str:
-    """SHA-256 of a fitted detector's model JSON without the run-dependent fields.
-
-    Only the parameters of :data:`REFERENCE_PARAMS` are hashed (the others
-    did not exist when the reference was recorded).
-    """
+    """SHA-256 of a fitted detector's model JSON without the run-dependent fields."""
     data = det.to_dict()
-    data["params"] = {k: v for k, v in data["params"].items() if k in REFERENCE_PARAMS}
     data.pop("library_version", None)
     data["training"].pop("fit_seconds", None)
     text = json.dumps(data, sort_keys=True, allow_nan=False)
@@ -74,13 +53,8 @@ def model_hash(det: Any) -> str:
 
 
 def timeless(text: str) -> str:
-    """Table text with its wall times (``fit 0.316 s``) replaced by ``fit <t> s``.
-
-    Parameters added after the reference was recorded are dropped from the
-    caption's parameter list (see :data:`REFERENCE_PARAMS`).
-    """
-    text = re.sub(r"fit [0-9.,]+ s", "fit <t> s", text)
-    return re.sub(r", (?!(?:" + "|".join(REFERENCE_PARAMS) + r")=)[a-z_]+=[^,\n]*", "", text)
+    """Table text with its wall times (``fit 0.316 s``) replaced by ``fit <t> s``."""
+    return re.sub(r"fit [0-9.,]+ s", "fit <t> s", text)
 
 
 def _recording_factory(params_extra: dict[str, Any], sink: list[str]):
@@ -99,10 +73,10 @@ def _recording_factory(params_extra: dict[str, Any], sink: list[str]):
 
 
 def _cv(dataset, params, sink, extra, **split):
-    from mtshapelets.evaluation import cross_validate
+    from mtshapelets.evaluation import FoldRunner, cross_validate
 
     factory = _recording_factory(extra, sink)
-    return cross_validate(dataset, params, detector_factory=factory, **split)
+    return cross_validate(dataset, params, runner=FoldRunner(detector_factory=factory), **split)
 
 
 def fingerprints(extra: dict[str, Any] | None = None) -> dict[str, Any]:

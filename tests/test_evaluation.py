@@ -9,11 +9,13 @@ import numpy as np
 import pytest
 
 from mtshapelets.dataset import Dataset, Episode
+from mtshapelets.detector import ShapeletEventDetector
 from mtshapelets.errors import DataError
 from mtshapelets.evaluation import (
     ClassMetrics,
     CrossValidationResult,
     EvaluationResult,
+    FoldRunner,
     average_metrics,
     cross_validate,
     evaluate_detections,
@@ -23,9 +25,13 @@ from mtshapelets.evaluation import (
     match_events,
     metrics_table,
     pruning_table,
+    table2_data,
+    table2_rows,
     train_test_indices,
     train_test_split,
 )
+from mtshapelets.evaluation.table2 import Table2Row
+from mtshapelets.evaluation.tables import Table
 from mtshapelets.shapelet import Event, Shapelet
 
 # --------------------------------------------------------------------------
@@ -473,7 +479,11 @@ def _without_timing(cv: CrossValidationResult) -> dict:
 def test_cross_validate_sums_the_folds():
     ds = random_dataset(30, seed=4)
     cv = cross_validate(
-        ds, {"lengths": {"a": 16, "b": 20}}, folds=5, seed=1, detector_factory=MarkerDetector
+        ds,
+        {"lengths": {"a": 16, "b": 20}},
+        folds=5,
+        seed=1,
+        runner=FoldRunner(detector_factory=MarkerDetector),
     )
     assert len(cv.folds) == 5 and len(cv.fit_seconds) == 5
     assert all(s >= 0 for s in cv.fit_seconds)
@@ -508,7 +518,11 @@ def test_json_schema_is_exactly_spec_5_1():
     ds = random_dataset(24, seed=5)
     ds = Dataset([*ds, episode(80, {"c": [40]}, {"c": [40]})])  # "c" in one test episode only
     cv = cross_validate(
-        ds, {"sigma_min": 0.3, "n_jobs": 2}, folds=4, seed=0, detector_factory=MarkerDetector
+        ds,
+        {"sigma_min": 0.3, "n_jobs": 2},
+        folds=4,
+        seed=0,
+        runner=FoldRunner(detector_factory=MarkerDetector),
     )
     doc = json.loads(json.dumps(cv.to_json_dict(), allow_nan=False))
     assert list(doc) == [
@@ -550,7 +564,9 @@ def test_json_schema_is_exactly_spec_5_1():
 
 def test_train_fraction_split_in_json():
     ds = random_dataset(20, seed=6)
-    cv = cross_validate(ds, train_fraction=0.5, seed=3, detector_factory=MarkerDetector)
+    cv = cross_validate(
+        ds, train_fraction=0.5, seed=3, runner=FoldRunner(detector_factory=MarkerDetector)
+    )
     doc = cv.to_json_dict()
     assert doc["split"] == {"train_fraction": 0.5, "seed": 3}
     assert len(doc["fit_seconds"]) == 1
@@ -560,16 +576,19 @@ def test_train_fraction_split_in_json():
 
 def test_results_identical_for_n_jobs_1_and_2():
     ds = random_dataset(16, seed=7)
-    kw = {"folds": 4, "seed": 2, "detector_factory": MarkerDetector}
-    one = cross_validate(ds, {"lengths": {"a": 12}}, n_jobs=1, **kw)
-    two = cross_validate(ds, {"lengths": {"a": 12}}, n_jobs=2, **kw)
+    kw = {"folds": 4, "seed": 2}
+    one = cross_validate(ds, {"lengths": {"a": 12}}, runner=FoldRunner(MarkerDetector, 1), **kw)
+    two = cross_validate(ds, {"lengths": {"a": 12}}, runner=FoldRunner(MarkerDetector, 2), **kw)
     assert _without_timing(one) == _without_timing(two)
 
 
 def test_progress_is_called_once_per_fold_and_nothing_is_printed(capsys):
     lines = []
     cross_validate(
-        random_dataset(12, seed=8), folds=3, progress=lines.append, detector_factory=MarkerDetector
+        random_dataset(12, seed=8),
+        folds=3,
+        progress=lines.append,
+        runner=FoldRunner(detector_factory=MarkerDetector),
     )
     assert [ln.split(":")[0] for ln in lines] == ["fold 1/3", "fold 2/3", "fold 3/3"]
     assert capsys.readouterr() == ("", "")
@@ -578,23 +597,28 @@ def test_progress_is_called_once_per_fold_and_nothing_is_printed(capsys):
 def test_fit_errors_name_the_fold():
     with pytest.raises(ValueError, match=r"^fold 1/3: no episodes without events"):
         cross_validate(
-            random_dataset(12, seed=8), {"fail": True}, folds=3, detector_factory=MarkerDetector
+            random_dataset(12, seed=8),
+            {"fail": True},
+            folds=3,
+            runner=FoldRunner(detector_factory=MarkerDetector),
         )
 
 
 def test_cross_validate_argument_errors():
     ds = random_dataset(12, seed=8)
     with pytest.raises(ValueError, match="not both"):
-        cross_validate(ds, folds=3, train_fraction=0.5, detector_factory=MarkerDetector)
+        cross_validate(
+            ds, folds=3, train_fraction=0.5, runner=FoldRunner(detector_factory=MarkerDetector)
+        )
     with pytest.raises(ValueError, match="n_jobs"):
-        cross_validate(ds, folds=3, n_jobs=0, detector_factory=MarkerDetector)
+        cross_validate(ds, folds=3, runner=FoldRunner(detector_factory=MarkerDetector, n_jobs=0))
     with pytest.raises(ValueError, match="at most 12 folds"):
-        cross_validate(ds, folds=13, detector_factory=MarkerDetector)
+        cross_validate(ds, folds=13, runner=FoldRunner(detector_factory=MarkerDetector))
     with pytest.raises(DataError, match="no event times"):
         cross_validate(
             Dataset([episode(50, labels={"a"}) for _ in range(4)]),
             folds=3,
-            detector_factory=MarkerDetector,
+            runner=FoldRunner(detector_factory=MarkerDetector),
         )
 
 
@@ -602,13 +626,15 @@ def test_folds_whose_test_part_cannot_be_scored_do_not_fail():
     # leave-one-out: one fold tests only the episode labelled "a" without times
     eps = [episode(60, {"a": [30]}, {"a": [31]}), episode(60, {}, {"a": [10]}, labels={"a"})]
     ds = Dataset(eps + [episode(60) for _ in range(4)])
-    cv = cross_validate(ds, folds=6, detector_factory=MarkerDetector)
+    cv = cross_validate(ds, folds=6, runner=FoldRunner(detector_factory=MarkerDetector))
     a = cv.classes["a"]
     assert (a.tp, a.fp, a.fn, a.unscored) == (1, 0, 0, 1)
 
 
 def test_default_is_ten_folds():
-    cv = cross_validate(random_dataset(20, seed=9), detector_factory=MarkerDetector)
+    cv = cross_validate(
+        random_dataset(20, seed=9), runner=FoldRunner(detector_factory=MarkerDetector)
+    )
     assert cv.split == {"folds": 10, "seed": 0} and len(cv.folds) == 10
 
 
@@ -653,7 +679,7 @@ def test_table_markdown_layout():
 
 def test_result_tables_use_the_summed_counts():
     ds = random_dataset(12, seed=10)
-    cv = cross_validate(ds, folds=3, detector_factory=MarkerDetector)
+    cv = cross_validate(ds, folds=3, runner=FoldRunner(detector_factory=MarkerDetector))
     text = cv.table()
     assert text.splitlines()[0].startswith("label")
     assert "3-fold cross-validation (seed 0)" in text.splitlines()[-1]
@@ -665,38 +691,71 @@ def test_result_tables_use_the_summed_counts():
 
 
 def test_pruning_table_layout():
-    class R:
+    class R:  # the attributes of a CrossValidationResult the table reads
         def __init__(self, cand, secs, p, r):
             self.candidates, self.mean_fit_seconds = cand, secs
             self.average = {"precision": p, "recall": r}
 
-    res = {
-        "none": R(641361, 736.4, 0.932, 0.967),
-        "extrema": R(69895, 90.1, 0.926, 0.967),
-        "cluster": R(2678, 7.6, 0.984, 0.998),
-        "both": R(1695, 3.4, 0.988, 0.965),
-    }
-    lines = pruning_table(res).splitlines()
-    assert lines[0].split() == [
-        "pruning",
-        "S",
-        "left",
-        "runtime",
-        "[s]",
-        "avg",
-        "prec",
-        "avg",
-        "recall",
+    rows = [
+        Table2Row(0.1, "none", 641361, R(641361, 736.4, 0.932, 0.967)),
+        Table2Row(0.1, "extrema", 641361, R(69895, 90.1, 0.926, 0.967)),
+        Table2Row(0.1, "cluster", 641361, R(2678, 7.6, 0.984, 0.998)),
+        Table2Row(0.1, "both", 641361, R(1695, 3.4, 0.988, 0.965)),
+        Table2Row(0.9, "none", 5788041, None, "only with --full"),
     ]
-    assert lines[1].split() == ["none", "100%", "736.400", "0.932", "0.967"]
-    assert lines[2].split() == ["641,361"]
-    assert lines[3].split() == ["extrema", "10.9%", "90.100", "0.926", "0.967"]
-    assert lines[5].split()[:2] == ["cluster", "0.418%"]
-    assert lines[7].split()[:2] == ["both", "0.264%"]
-    md = pruning_table(res, fmt="markdown").splitlines()
-    assert md[2] == "| none | 100% (641,361) | 736.400 | 0.932 | 0.967 |"
-    no_base = pruning_table({"both": res["both"]}).splitlines()
-    assert no_base[1].split()[:2] == ["both", "1,695"]
+    lines = pruning_table(rows).splitlines()
+    assert (
+        lines[0].split() == "train extrema cluster S left runtime [s] avg prec avg recall".split()
+    )
+    assert lines[1].split() == ["10%", "100%", "(641,361)", "736.4", "0.932", "0.967"]
+    assert lines[2].split() == ["10%", "x", "10.9%", "(69,895)", "90.1", "0.926", "0.967"]
+    assert lines[3].split()[:3] == ["10%", "x", "0.418%"]
+    assert lines[4].split()[:4] == ["10%", "x", "x", "0.264%"]
+    assert lines[5].split() == "90% n/a (5,788,041 windows) n/a (only with --full) n/a n/a".split()
+    assert len(lines) == 6
+    md = pruning_table(rows, fmt="markdown", caption="made by a test").splitlines()
+    assert md[1] == "|:--|:--|:--|--:|--:|--:|--:|"
+    assert md[2] == "| 10% |  |  | 100% (641,361) | 736.4 | 0.932 | 0.967 |"
+    assert md[-2:] == ["", "made by a test"]
+
+
+def test_pruning_table_marks_rows_that_could_not_run_with_the_reason():
+    reason = "train_fraction 0.1 gives 3 training episodes, but 9 are needed"
+    rows = [Table2Row(0.1, m, None, None, reason, failed=True) for m in ("cluster", "both")]
+    rows.append(Table2Row(0.9, "both", 100, None, "fit refused", failed=True))
+    assert [r.status for r in rows] == ["not run"] * 3
+    table = table2_data(rows, ["caption"])
+    assert [r[3:5] for r in table.rows] == [
+        ("n/a", "not run"),
+        ("n/a", "not run"),
+        ("n/a (100 windows)", "not run"),
+    ]
+    assert table.notes == (
+        f"Not run at 10% training (pruning cluster, both): {reason}",
+        "Not run at 90% training (pruning both): fit refused",
+        "caption",
+    )
+    text = pruning_table(rows)
+    assert text.splitlines()[-2:] == list(table.notes[:2])
+    assert rows[0].to_json_dict()["status"] == "not run"
+    assert rows[0].to_json_dict()["skipped"] == reason
+    assert Table2Row(0.9, "none", 5, None, "only with --full").status == "skipped"
+
+
+def test_table2_rows_run_what_they_can_and_mark_the_rest():
+    ds = random_dataset(12, seed=4)  # 10 % of 12 episodes cannot hold every class 3 times
+    rows = table2_rows(ds, {"sl_max": 10}, fractions=(0.1,), modes=("cluster", "both"))
+    assert [(r.pruning, r.status) for r in rows] == [("cluster", "not run"), ("both", "not run")]
+    assert all("training episodes" in r.skipped and r.windows is None for r in rows)
+
+
+def test_table_checks_its_cells():
+    with pytest.raises(ValueError, match="cells"):
+        Table(("a", "b"), (("1",),))
+    with pytest.raises(ValueError, match="align"):
+        Table(("a", "b"), (("1", "2"),), align="lx")
+    t = Table(("a", "b"), (("1", "2"),), notes=("", "n"))
+    assert t.align == "lr" and t.notes == ("n",)
 
 
 def test_format_table_rejects_ragged_rows():
@@ -706,12 +765,11 @@ def test_format_table_rejects_ragged_rows():
 
 
 # --------------------------------------------------------------------------
-# with the real detector (only once mtshapelets.detector exists)
+# with the real detector
 # --------------------------------------------------------------------------
 
 
 def test_cross_validate_with_the_real_detector():
-    detector = pytest.importorskip("mtshapelets.detector")
     from toydata import toy_dataset
 
     series, labels, events = toy_dataset(seed=3)
@@ -728,7 +786,7 @@ def test_cross_validate_with_the_real_detector():
         folds=2,
         seed=0,
         progress=progress.append,
-        detector_factory=detector.ShapeletEventDetector,
+        runner=FoldRunner(detector_factory=ShapeletEventDetector),
     )
     doc = json.loads(json.dumps(cv.to_json_dict(), allow_nan=False))
     assert doc["params"]["sl_max"] == 20 and "n_jobs" not in doc["params"]

@@ -15,7 +15,7 @@ from mtshapelets.detection import apply_cap, detect_shapelet, merge_gap
 from mtshapelets.errors import ModelError
 from mtshapelets.model_io import model_from_dict
 from mtshapelets.shapelet import Event, Shapelet
-from mtshapelets.streaming import StreamingDetector
+from mtshapelets.streaming import StreamingDetector, StreamRules
 
 
 def naive_excursions(prof, delta, gap):
@@ -207,8 +207,7 @@ def test_stream_equals_offline_excursion(metric, merge_window):
             sigma_min=0.3,
             metric=metric,
             n_dims=2,
-            rule="excursion",
-            merge_window=merge_window,
+            rules=StreamRules("excursion", merge_window),
         )
         for blocks in (1, 7, x.shape[0]):
             got = []
@@ -223,11 +222,11 @@ def test_stream_equals_offline_excursion(metric, merge_window):
 def test_stream_bad_rule_and_caps():
     s = Shapelet("a", np.arange(4.0)[:, None], (0,), 0.5, 1.0, 0.0)
     with pytest.raises(ValueError, match="rule must be one of"):
-        StreamingDetector([s], sigma_min=0.1, n_dims=1, rule="peaks")
+        StreamingDetector([s], sigma_min=0.1, n_dims=1, rules=StreamRules("peaks"))
     with pytest.raises(ValueError, match="one entry per shapelet"):
-        StreamingDetector([s], sigma_min=0.1, n_dims=1, count_caps=[1, 2])
+        StreamingDetector([s], sigma_min=0.1, n_dims=1, rules=StreamRules(count_caps=[1, 2]))
     with pytest.raises(ValueError, match="count_caps entries"):
-        StreamingDetector([s], sigma_min=0.1, n_dims=1, count_caps=[0])
+        StreamingDetector([s], sigma_min=0.1, n_dims=1, rules=StreamRules(count_caps=[0]))
 
 
 # ------------------------------------------------------------ parameters, JSON
@@ -237,11 +236,11 @@ def test_stream_bad_rule_and_caps():
     ("params", "message"),
     [
         ({"method": "best"}, "method must be one of"),
-        ({"selection": "ig"}, "selection must be None or one of"),
-        ({"detection": "runs"}, "detection must be None or one of"),
-        ({"count_cap": 1}, "count_cap must be None, True or False"),
-        ({"merge_window": -0.5}, "merge_window must be a number >= 0"),
-        ({"gain_slack": -1}, "gain_slack must be a number >= 0"),
+        ({"selection": "ig"}, "selection must be one of"),
+        ({"detection": "runs"}, "detection must be one of"),
+        ({"count_cap": 1}, "count_cap must be True or False"),
+        ({"merge_window": -0.5}, "merge_window must be a finite number >= 0"),
+        ({"gain_slack": -1}, "gain_slack must be a finite number >= 0"),
         ({"pool_size": 0}, "pool_size"),
     ],
 )
@@ -293,16 +292,18 @@ def test_cli_method_paper_and_unknown_method(capsys, tmp_path):
     from mtshapelets.io import save_db_csv
 
     series, labels = double_dip_data(n=12)
-    ds = Dataset([Episode(x, lab) for x, lab in zip(series, labels, strict=True)])
+    ds = Dataset([Episode(x, lab) for x, lab in zip(series, labels, strict=True)], dim_names=None)
     path = tmp_path / "d.csv"
     save_db_csv(ds, path)
     out = tmp_path / "m.json"
     small = ["--sl-max", "16", "--n-lengths", "1", "--w-ext", "4", "--sigma-min", "0.2"]
     assert main(["fit", str(path), "-o", str(out), "-q", "--method", "paper", *small]) == 0
     data = json.loads(out.read_text())
-    assert data["params"]["method"] == "paper"
+    assert "method" not in data["params"]  # a paper model is the model from before the learner
     assert "count_cap" not in data["classes"]["w"]
+    assert ShapeletEventDetector.load(out).method == "paper"
     capsys.readouterr()
-    rc = main(["fit", str(path), "-o", str(out), "-q", "--method", "best"])
+    with pytest.raises(SystemExit) as exc:
+        main(["fit", str(path), "-o", str(out), "-q", "--method", "best"])
     err = capsys.readouterr().err.strip().splitlines()
-    assert rc != 0 and len(err) <= 2 and "unknown method 'best'" in err[-1]
+    assert exc.value.code != 0 and len(err) == 1 and "unknown method 'best'" in err[-1]

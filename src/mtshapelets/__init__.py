@@ -10,9 +10,14 @@ optional parts (plotting, ROS bags) cost nothing until used.
 
 Examples
 --------
+Learn from 20 simulated wiping episodes, then find the events of the first:
+
 >>> import mtshapelets as mts
->>> ds = mts.simulate_wiping(n_episodes=40, seed=0)  # doctest: +SKIP
->>> det = mts.ShapeletEventDetector().fit(ds.series, ds.labels)  # doctest: +SKIP
+>>> ds = mts.simulate_wiping(n_episodes=20, seed=0)
+>>> det = mts.ShapeletEventDetector().fit(ds.series, ds.labels)
+>>> found = {event.label for event in det.detect(ds.series[0])}
+>>> found == set(ds.labels[0])
+True
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ _LAZY: dict[str, str] = {
     "Dataset": "mtshapelets.dataset",
     "Episode": "mtshapelets.dataset",
     "DataError": "mtshapelets.errors",
+    "LayoutError": "mtshapelets.errors",
     "ModelError": "mtshapelets.errors",
     "MtsError": "mtshapelets.errors",
     "NotFittedError": "mtshapelets.errors",
@@ -44,13 +50,19 @@ _LAZY: dict[str, str] = {
     "load_db_csv": "mtshapelets.io.dbcsv",
     "save_db_csv": "mtshapelets.io.dbcsv",
     "read_wrench_bag": "mtshapelets.io.bags",
+    "from_aeon": "mtshapelets.io.layouts",
+    "to_aeon": "mtshapelets.io.layouts",
+    "from_dataframe": "mtshapelets.io.layouts",
+    "load_csv_dir": "mtshapelets.io.layouts",
     "cross_validate": "mtshapelets.evaluation",
+    "FoldRunner": "mtshapelets.evaluation",
     "evaluate_detector": "mtshapelets.evaluation",
     "match_events": "mtshapelets.evaluation",
     "simulate_wiping": "mtshapelets.simulation",
     "to_motion_frame": "mtshapelets.preprocessing",
     "resample": "mtshapelets.preprocessing",
     "resample_stamped": "mtshapelets.preprocessing",
+    "warmup": "mtshapelets._warmup",
 }
 
 __all__ = sorted([*_LAZY, "__version__"])

@@ -15,7 +15,7 @@ cascade of the series and completed only for candidates that can still win
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numba
@@ -37,10 +37,14 @@ __all__ = [
     "SearchState",
     "candidate_lengths",
     "dimension_subsets",
+    "fit_lengths",
     "match_counts",
+    "merge_results",
     "probe_stages",
     "resolve_sigma_min",
     "search",
+    "search_tasks",
+    "task_groups",
 ]
 
 #: candidates per call of the BMD kernel: bounds memory whatever the pruning.
@@ -86,15 +90,54 @@ def candidate_lengths(sl_max: int, n_lengths: int) -> tuple[int, ...]:
     return tuple(out)
 
 
-def dimension_subsets(n_dims: int) -> list[tuple[int, ...]]:
+def fit_lengths(sl_max: int, n_lengths: int, series: list[np.ndarray]) -> tuple[int, ...]:
+    """Return :func:`candidate_lengths`; raise ``DataError`` if every series is shorter.
+
+    Examples
+    --------
+    >>> fit_lengths(50, 3, [np.zeros((20, 1))])
+    (16, 33, 50)
+    """
+    lengths = candidate_lengths(int(sl_max), int(n_lengths))
+    longest = max(s.shape[0] for s in series)
+    if longest < lengths[0]:
+        raise DataError(
+            f"every episode is shorter than the shortest shapelet: longest episode has "
+            f"{longest} samples, shortest candidate length is {lengths[0]}"
+        )
+    return lengths
+
+
+#: without ``max_subset_size``, more dimensions than this are refused: 2^D - 1
+#: subsets (4,095 at 12) would make the search grow without bound
+MAX_DIMS_UNLIMITED = 12
+
+
+def dimension_subsets(n_dims: int, max_size: int | None = None) -> list[tuple[int, ...]]:
     """Every non-empty subset of ``range(n_dims)``, by size then lexicographically.
+
+    ``max_size`` keeps the subsets of at most that many dimensions.  Without
+    it, ``n_dims`` above :data:`MAX_DIMS_UNLIMITED` raises ``ValueError``
+    (the count grows as ``2^n_dims``); nothing is generated before the check.
 
     Examples
     --------
     >>> dimension_subsets(3)
     [(0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2)]
+    >>> dimension_subsets(3, max_size=1)
+    [(0,), (1,), (2,)]
+    >>> len(dimension_subsets(40, max_size=2))
+    820
     """
-    return [c for r in range(1, n_dims + 1) for c in itertools.combinations(range(n_dims), r)]
+    if max_size is None:
+        if n_dims > MAX_DIMS_UNLIMITED:
+            raise ValueError(
+                f"{n_dims} dimensions give 2^{n_dims} - 1 dimension subsets; pass "
+                f"max_subset_size (e.g. 3) to search only subsets of up to that many dimensions"
+            )
+        max_size = n_dims
+    top = min(int(max_size), n_dims)
+    return [c for r in range(1, top + 1) for c in itertools.combinations(range(n_dims), r)]
 
 
 def probe_stages(n: int) -> list[np.ndarray]:
@@ -155,6 +198,11 @@ def resolve_sigma_min(
             f"sigma_min=None: every episode with an empty label set is shorter than "
             f"{length} samples, so no window std can be measured; pass sigma_min explicitly"
         )
+    if value == 0:
+        raise DataError(
+            f"sigma_min=None: every window of {length} samples in the episodes with an empty "
+            "label set is constant, so the estimate is 0; pass sigma_min > 0 explicitly"
+        )
     return float(value)
 
 
@@ -190,6 +238,7 @@ class SearchParams:
     pruning: str
     euclid: bool
     dens_neg: bool
+    max_subset_size: int | None = None
     selection: str = "gain"
     gain_slack: float = 0.0
     pool_size: int = 0
@@ -246,7 +295,13 @@ class SearchState:
 
 @dataclass(frozen=True)
 class SearchResult:
-    """What :func:`search` learned."""
+    """What :func:`search` learned.
+
+    ``keys`` holds, per learned class, the selection key of its shapelet:
+    ``(gain, -log density, negated rank)``, the larger the better; results of
+    searches over disjoint dimension subsets merge exactly by it
+    (:func:`merge_results`).
+    """
 
     shapelets: dict[str, Shapelet]
     missing: tuple[str, ...]
@@ -258,6 +313,7 @@ class SearchResult:
     counts: dict[str, np.ndarray] = field(default_factory=dict)
     #: per class, the count score of the chosen shapelet (``selection="count"``)
     scores: dict[str, float] = field(default_factory=dict)
+    keys: dict[str, tuple] = field(default_factory=dict)
 
 
 def search(
@@ -266,13 +322,16 @@ def search(
     classes: tuple[str, ...],
     params: SearchParams,
     progress: Callable[[str], None] | None = None,
+    subsets: Sequence[int] | None = None,
 ) -> SearchResult:
     """Learn the best shapelet of every class (Alg. 1) from the series in ``bank``.
 
     Candidates of every (dimension subset, length) step are generated per
     class (Alg. 5), clustered (Alg. 6), given their BMD features (Alg. 2) and
     a threshold (Alg. 3); the highest information gain wins, ties broken by
-    the lower density at the threshold, then by Alg. 1's order.
+    the lower density at the threshold, then by Alg. 1's order.  ``subsets``
+    restricts the search to those indices of :func:`dimension_subsets`
+    (default: all).
     """
     n = len(bank)
     probe = None
@@ -286,10 +345,12 @@ def search(
     # floor per class, then score (_scout); without, stream
     scout = probe is not None and use_cluster
     plan = []
-    subsets = dimension_subsets(bank.n_dims)
-    steps = len(subsets) * len(params.lengths)
+    every = dimension_subsets(bank.n_dims, params.max_subset_size)
+    chosen = range(len(every)) if subsets is None else sorted(subsets)
+    steps = len(chosen) * len(params.lengths)
     step = 0
-    for di, dims_t in enumerate(subsets):
+    for di in chosen:
+        dims_t = every[di]
         for li, length in enumerate(params.lengths):
             step += 1
             sets = _step_candidates(state, dims_t, length, extrema, use_cluster)
@@ -323,7 +384,78 @@ def search(
         class_counts={c: int(y[c].sum()) for c in classes},
         counts=counts,
         scores=scores,
+        keys={c: (b.ig, -b.dens, _neg(b.rank)) for c, b in best.items()},
     )
+
+
+def merge_results(results: Sequence[SearchResult], classes: tuple[str, ...]) -> SearchResult:
+    """Merge searches over disjoint dimension subsets: per class the best key wins.
+
+    Exact: the key orders candidates as one search over all subsets does
+    (pruning never drops a candidate that could win), so the merged result
+    equals that search's.
+    """
+    shapelets, keys = {}, {}
+    for c in classes:
+        got = [(r.keys[c], k) for k, r in enumerate(results) if c in r.shapelets]
+        if got:
+            key, k = max(got)
+            shapelets[c], keys[c] = results[k].shapelets[c], key
+    return SearchResult(
+        shapelets=shapelets,
+        missing=tuple(c for c in classes if c not in shapelets),
+        n_candidates=sum(r.n_candidates for r in results),
+        n_windows=sum(r.n_windows for r in results),
+        class_counts=dict(results[0].class_counts),
+        keys=keys,
+    )
+
+
+def task_groups(n_subsets: int, n_tasks: int) -> list[list[int]]:
+    """Deal the dimension-subset indices to at most ``n_tasks`` tasks of similar cost.
+
+    Subsets come by size (the larger, the costlier), so dealing them round
+    robin spreads every size over the tasks.
+
+    Examples
+    --------
+    >>> task_groups(7, 3)
+    [[0, 3, 6], [1, 4], [2, 5]]
+    """
+    n = max(1, min(n_tasks, n_subsets))
+    return [list(range(k, n_subsets, n)) for k in range(n)]
+
+
+def search_tasks(
+    bank: SeriesBank,
+    label_sets: list[frozenset[str]],
+    classes: tuple[str, ...],
+    params: SearchParams,
+    n_tasks: int,
+    progress: Callable[[str], None] | None = None,
+) -> SearchResult:
+    """:func:`search` split into ``n_tasks`` joblib tasks over the dimension subsets.
+
+    The tasks go to joblib's active backend (``joblib.parallel_config``: a
+    dask.distributed cluster with ``backend="dask"``); each task searches a
+    group of dimension subsets (:func:`task_groups`) and the results merge
+    exactly (:func:`merge_results`), so the model is the one the single
+    search finds.  One task, or ``selection="count"`` (it compares near-ties
+    across every subset), runs as one :func:`search`.
+    """
+    from joblib import Parallel, delayed
+
+    if n_tasks <= 1 or params.selection == "count":
+        # one task; or the near-ties of a class span every subset: one search compares them
+        return search(bank, label_sets, classes, params, progress)
+    groups = task_groups(len(dimension_subsets(bank.n_dims, params.max_subset_size)), n_tasks)
+    jobs = (delayed(search)(bank, label_sets, classes, params, None, g) for g in groups)
+    results = []
+    for k, res in enumerate(Parallel(return_as="generator")(jobs)):
+        results.append(res)
+        if progress is not None:
+            progress(f"task {k + 1}/{len(groups)} done: {res.n_candidates} candidates")
+    return merge_results(results, classes)
 
 
 def match_counts(

@@ -7,7 +7,6 @@ and delegates: the search to :mod:`mtshapelets._search`, detection to
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable, Iterable, Sequence
 from os import PathLike
@@ -15,35 +14,25 @@ from typing import Any
 
 import numpy as np
 
-from mtshapelets import model_io
-from mtshapelets._bank import SeriesBank, check_metric, check_sigma_min
-from mtshapelets._estimator import ParamsMixin, check_is_fitted, numba_threads
+from mtshapelets import _rules, model_io
+from mtshapelets._bank import SeriesBank, check_sigma_min
+from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
+from mtshapelets._params import validate_params
 from mtshapelets._search import (
-    MatchRule,
     SearchParams,
     candidate_lengths,
     dimension_subsets,
-    match_counts,
+    fit_lengths,
     probe_stages,
     resolve_sigma_min,
-    search,
+    search_tasks,
 )
-from mtshapelets._validation import TrainingData, check_int, check_series
-from mtshapelets.candidates import PRUNING
+from mtshapelets._validation import TrainingData, check_series, refuse_ndarray_3d
 from mtshapelets.dataset import Dataset
-from mtshapelets.detection import RULES, apply_cap, detect_shapelet, merge_gap, minima_order
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event
-from mtshapelets.streaming import StreamingDetector
 
 __all__ = ["ShapeletEventDetector", "candidate_lengths", "dimension_subsets", "probe_stages"]
-
-#: the learners: their selection, detection rule and count cap
-METHODS = {
-    "paper": {"selection": "gain", "detection": "minima", "count_cap": False},
-    "default": {"selection": "count", "detection": "excursion", "count_cap": True},
-}
-SELECTIONS = ("gain", "count")
 
 
 class ShapeletEventDetector(ParamsMixin):
@@ -82,32 +71,24 @@ class ShapeletEventDetector(ParamsMixin):
     n_jobs : int or None, default None
         Threads for the kernels (``None``/``-1``: all).  Results do not depend
         on it.
+    max_subset_size : int or None, default None
+        Search only dimension subsets of at most this many dimensions.
+        ``None``: every non-empty subset, refused above 12 dimensions (the
+        count grows as ``2^D``).
     method : {"default", "paper"}, default "default"
-        ``"paper"``: the paper's learner exactly (highest information gain,
-        relative-minimum detection, no cap).  ``"default"``: the rules below
-        chosen by measurement (``docs/decisions/learner-rules.md``).  The
-        next three parameters override the method's choice when not ``None``.
+        The paper's learner exactly, or the rules kept by measurement (:meth:`rules`).
     selection : {"gain", "count"} or None, default None
-        ``"gain"``: the candidate of highest information gain.  ``"count"``:
-        among the candidates within ``gain_slack`` bits of the highest gain
-        (at most ``pool_size``), the one whose matches in the training
-        episodes best fit one per episode with the class and none elsewhere
-        (event F1 over the training episodes).
+        Override the method's selection (count: match counts per episode among near-ties).
     detection : {"minima", "excursion"} or None, default None
-        ``"minima"``: Alg. 4's relative minima.  ``"excursion"``: one event
-        per excursion of the distance profile below ``delta``, excursions
-        closer than ``merge_window`` shapelet lengths merged, at the
-        excursion's smallest distance.
+        Override the method's detection (excursion: one event per below-``delta`` run).
     count_cap : bool or None, default None
-        Keep at most as many events of a class per series as its shapelet
-        matched in any training episode of the class (``count_caps_``).
+        Override the method's per-series cap (the most matches of a training episode).
     merge_window : float, default 0.5
-        Gap bridged by the excursion rule as a fraction of the shapelet
-        length (0: every raw run is its own event).
+        Gap the excursion rule bridges, as a fraction of ``len(s)``.
     gain_slack : float, default 0.05
-        Near-tie margin (bits of information gain) of ``selection="count"``.
+        Near-tie margin (bits of information gain) of the count selection.
     pool_size : int, default 64
-        Most near-ties per class that ``selection="count"`` compares.
+        Most near-ties per class that the count selection compares.
 
     Attributes
     ----------
@@ -132,8 +113,7 @@ class ShapeletEventDetector(ParamsMixin):
     fit_seconds_ : float
         Wall time of the last :meth:`fit`.
     count_caps_ : dict of str to int
-        Per class, the most events one series may give (empty without
-        ``count_cap``).
+        Per class, the most events one series may give (empty: no cap).
 
     Examples
     --------
@@ -156,6 +136,7 @@ class ShapeletEventDetector(ParamsMixin):
 
     def __init__(
         self,
+        *,
         sl_max: int = 50,
         n_lengths: int = 3,
         d_max: float = 0.5,
@@ -166,6 +147,7 @@ class ShapeletEventDetector(ParamsMixin):
         minima_window: float = 0.5,
         tie_density: str = "positive",
         n_jobs: int | None = None,
+        max_subset_size: int | None = None,
         method: str = "default",
         selection: str | None = None,
         detection: str | None = None,
@@ -184,6 +166,7 @@ class ShapeletEventDetector(ParamsMixin):
         self.minima_window = minima_window
         self.tie_density = tie_density
         self.n_jobs = n_jobs
+        self.max_subset_size = max_subset_size
         self.method = method
         self.selection = selection
         self.detection = detection
@@ -194,80 +177,16 @@ class ShapeletEventDetector(ParamsMixin):
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
-        check_int("sl_max", self.sl_max, 1)
-        check_int("n_lengths", self.n_lengths, 1)
-        check_int("w_ext", self.w_ext, 1)
-        try:
-            d_max = float(self.d_max)
-        except (TypeError, ValueError):
-            d_max = float("nan")
-        if not np.isfinite(d_max) or d_max < 0:
-            raise ValueError(f"d_max must be a finite number >= 0, got {self.d_max!r}")
-        if self.sigma_min is not None:
-            check_sigma_min(self.sigma_min)
-        if self.pruning not in PRUNING:
-            raise ValueError(f"pruning must be one of {tuple(PRUNING)}, got {self.pruning!r}")
-        check_metric(self.metric)
-        try:
-            minima_order(1, float(self.minima_window))
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"minima_window must be a positive number, got {self.minima_window!r}"
-            ) from None
-        if self.tie_density not in ("positive", "negative"):
-            raise ValueError(
-                f"tie_density must be 'positive' or 'negative', got {self.tie_density!r}"
-            )
-        if self.n_jobs is not None and (
-            isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, int) or self.n_jobs == 0
-        ):
-            raise ValueError(f"n_jobs must be None or a non-zero integer, got {self.n_jobs!r}")
-        self._validate_rules()
-
-    def _validate_rules(self) -> None:
-        if self.method not in METHODS:
-            raise ValueError(f"method must be one of {tuple(METHODS)}, got {self.method!r}")
-        if self.selection is not None and self.selection not in SELECTIONS:
-            raise ValueError(
-                f"selection must be None or one of {SELECTIONS}, got {self.selection!r}"
-            )
-        if self.detection is not None and self.detection not in RULES:
-            raise ValueError(f"detection must be None or one of {RULES}, got {self.detection!r}")
-        if self.count_cap is not None and not isinstance(self.count_cap, bool):
-            raise ValueError(f"count_cap must be None, True or False, got {self.count_cap!r}")
-        try:
-            merge_gap(1, float(self.merge_window))
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"merge_window must be a number >= 0, got {self.merge_window!r}"
-            ) from None
-        slack = self.gain_slack
-        if isinstance(slack, bool) or not isinstance(slack, int | float) or not slack >= 0:
-            raise ValueError(f"gain_slack must be a number >= 0 (bits), got {slack!r}")
-        if not np.isfinite(slack):
-            raise ValueError(f"gain_slack must be finite, got {slack!r}")
-        check_int("pool_size", self.pool_size, 1)
+        validate_params(self.get_params())
 
     def rules(self) -> dict[str, Any]:
         """Return the selection, detection rule and count cap in force (method, then overrides).
 
-        Examples
-        --------
-        >>> ShapeletEventDetector(method="paper").rules()
-        {'selection': 'gain', 'detection': 'minima', 'count_cap': False}
-        >>> ShapeletEventDetector(method="paper", count_cap=True).rules()["count_cap"]
-        True
+        >>> ShapeletEventDetector(method="paper", count_cap=True).rules()
+        {'selection': 'gain', 'detection': 'minima', 'count_cap': True}
         """
-        self._validate_rules()
-        out = dict(METHODS[self.method])
-        for key in out:
-            value = getattr(self, key)
-            if value is not None:
-                out[key] = value
-        return out
-
-    def _match_rule(self, rules: dict[str, Any]) -> MatchRule:
-        return MatchRule(rules["detection"], float(self.minima_window), float(self.merge_window))
+        self._validate_params()
+        return _rules.rules(self.get_params())
 
     def _check_fitted(self) -> None:
         check_is_fitted(self, "shapelets_")
@@ -309,16 +228,9 @@ class ShapeletEventDetector(ParamsMixin):
         t0 = time.perf_counter()
         self._validate_params()
         data = TrainingData.check(series_list, labels, rate, dim_names)
-        lengths = candidate_lengths(int(self.sl_max), int(self.n_lengths))
-        longest = max(s.shape[0] for s in data.series)
-        if longest < lengths[0]:
-            raise DataError(
-                f"every episode is shorter than the shortest shapelet: longest episode has "
-                f"{longest} samples, shortest candidate length is {lengths[0]}"
-            )
+        lengths = fit_lengths(self.sl_max, self.n_lengths, data.series)
         given = None if self.sigma_min is None else check_sigma_min(self.sigma_min)
         sigma_min = resolve_sigma_min(given, data.series, data.label_sets, lengths[0])
-        rules = self.rules()
         params = SearchParams(
             lengths=lengths,
             d_max=float(self.d_max),
@@ -326,21 +238,14 @@ class ShapeletEventDetector(ParamsMixin):
             pruning=self.pruning,
             euclid=self.metric == "euclidean",
             dens_neg=self.tie_density == "negative",
+            max_subset_size=self.max_subset_size,
         )
-        if rules["selection"] == "count":
-            params = dataclasses.replace(
-                params,
-                selection="count",
-                gain_slack=float(self.gain_slack),
-                pool_size=int(self.pool_size),
-                match_rule=self._match_rule(rules),
-            )
+        params = _rules.search_params(params, self.get_params())
+        n_tasks = joblib_tasks()
         with numba_threads(self.n_jobs):
             bank = SeriesBank(data.series, sigma_min)
-            found = search(bank, data.label_sets, data.classes, params, progress)
-            caps = {}
-            if rules["count_cap"]:
-                caps = self._caps(bank, data.label_sets, found, rules)
+            found = search_tasks(bank, data.label_sets, data.classes, params, n_tasks, progress)
+            caps = _rules.fit_caps(bank, data.label_sets, found, self.get_params())
         if not found.shapelets:
             raise DataError(
                 "no class could be learned: every episode with a label is shorter than "
@@ -361,22 +266,6 @@ class ShapeletEventDetector(ParamsMixin):
         self.count_caps_ = caps
         self.fit_seconds_ = time.perf_counter() - t0
         return self
-
-    def _caps(self, bank, label_sets, found, rules) -> dict[str, int]:
-        """Return the most matches of each class's shapelet in one training episode of the class."""
-        caps = {}
-        euclid = self.metric == "euclidean"
-        for c, shp in found.shapelets.items():
-            counts = found.counts.get(c)
-            if counts is None:
-                counts = match_counts(bank, [shp], self._match_rule(rules), euclid)[0]
-            pos = np.array([c in lab for lab in label_sets])
-            caps[c] = max(1, int(counts[pos].max()))
-        return caps
-
-    def _caps_in_force(self, rules: dict[str, Any]) -> dict[str, int]:
-        """Return the fitted caps when the count cap is on (else none)."""
-        return getattr(self, "count_caps_", {}) if rules["count_cap"] else {}
 
     # -------------------------------------------------------------- inference
     def _check_input(self, series: object, where: str = "series") -> np.ndarray:
@@ -399,24 +288,8 @@ class ShapeletEventDetector(ParamsMixin):
         list of Event
         """
         self._check_fitted()
-        t = self._check_input(series)
-        events: list[Event] = []
-        rules = self.rules()
-        rule = rules["detection"]
-        caps = self._caps_in_force(rules)
-        for c in self.classes_:
-            found = detect_shapelet(
-                self.shapelets_[c],
-                t,
-                self.sigma_min_,
-                self.metric,
-                float(self.minima_window),
-                rule=rule,
-                merge_window=float(self.merge_window),
-            )
-            events.extend(apply_cap(found, caps.get(c)))
-        events.sort(key=lambda e: (e.index, e.label))
-        return events
+        refuse_ndarray_3d(series, "detect")
+        return _rules.detect_events(self, self._check_input(series))
 
     def transform(self, series_list: Sequence[np.ndarray]) -> np.ndarray:
         """BMD of every class's shapelet to every series: shape ``(N, n_classes)``.
@@ -427,6 +300,7 @@ class ShapeletEventDetector(ParamsMixin):
         self._check_fitted()
         if isinstance(series_list, Dataset):
             series_list = series_list.series
+        refuse_ndarray_3d(series_list, "transform")
         series = [self._check_input(s, f"series {i}") for i, s in enumerate(series_list)]
         out = np.empty((len(series), len(self.classes_)))
         if not series:
@@ -442,6 +316,7 @@ class ShapeletEventDetector(ParamsMixin):
 
     def predict(self, series_list: Sequence[np.ndarray]) -> list[frozenset[str]]:
         """Label set of each series: the classes whose BMD is below their ``delta``."""
+        refuse_ndarray_3d(series_list, "predict")
         feats = self.transform(series_list)
         deltas = np.array([self.shapelets_[c].delta for c in self.classes_])
         return [
@@ -450,20 +325,9 @@ class ShapeletEventDetector(ParamsMixin):
         ]
 
     def stream(self):
-        """Return a :class:`~mtshapelets.StreamingDetector` running this model online."""
+        """Return a :class:`~mtshapelets.StreamingDetector` running this model (cap: causal)."""
         self._check_fitted()
-        rules = self.rules()
-        caps = self._caps_in_force(rules)
-        return StreamingDetector(
-            [self.shapelets_[c] for c in self.classes_],
-            sigma_min=self.sigma_min_,
-            metric=self.metric,
-            minima_window=float(self.minima_window),
-            n_dims=self.n_dims_,
-            rule=rules["detection"],
-            merge_window=float(self.merge_window),
-            count_caps=[caps.get(c) for c in self.classes_],
-        )
+        return _rules.streaming_detector(self)
 
     # ------------------------------------------------------------ persistence
     def to_dict(self) -> dict[str, Any]:

@@ -68,7 +68,7 @@ from typing import Any
 import numpy as np
 from numba import types
 
-from mtshapelets._bank import check_metric, check_sigma_min
+from mtshapelets._bank import check_metric, check_sigma_min, kernel_array
 from mtshapelets._clock import grid_step
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import streaming as _kst
@@ -78,6 +78,7 @@ from mtshapelets.shapelet import Event, Shapelet
 
 __all__ = [
     "Gap",
+    "StreamRules",
     "StreamingDetector",
     "TimeStampWarning",
     "TimedEvent",
@@ -89,6 +90,34 @@ __all__ = [
 MAX_GAP_SHAPELETS = 2.0
 
 _F64 = np.dtype(np.float64)
+
+
+@dataclass(frozen=True)
+class StreamRules:
+    """The default learner's rules online (:meth:`ShapeletEventDetector.stream` fills them).
+
+    Attributes
+    ----------
+    detection : {"minima", "excursion"}
+        Alg. 4's relative minima, or one event per below-``delta`` excursion
+        (runs closer than ``merge_window`` shapelet lengths merged).
+    merge_window : float
+        Gap the excursion rule bridges, as a fraction of the shapelet length.
+    count_caps : sequence of (int or None), or None
+        Per shapelet, the most events kept: online the first ``cap`` since
+        construction or :meth:`StreamingDetector.reset` (the causal
+        counterpart of the offline per-series cap, which keeps those of
+        smallest distance).  ``None``: no cap.
+
+    Examples
+    --------
+    >>> StreamRules("excursion").merge_window
+    0.5
+    """
+
+    detection: str = "minima"
+    merge_window: float = 0.5
+    count_caps: Sequence[int | None] | None = None
 
 #: with the excursion rule, the clock keeps the times of this many longest
 #: shapelet lengths beyond the latency (an excursion longer than that gets the
@@ -235,6 +264,9 @@ class StreamingDetector:
         filled in; a longer gap resets the detector (see ``Sample times`` in
         the module docs).  Default: ``MAX_GAP_SHAPELETS`` times the longest
         shapelet, in seconds at ``rate``.  ``math.inf`` fills every gap.
+    rules : StreamRules, optional
+        Detection rule and count caps of the default learner (default: Alg.
+        4's relative minima, no cap).
 
     Notes
     -----
@@ -282,11 +314,11 @@ class StreamingDetector:
         n_dims: int,
         rate: float | None = None,
         max_gap: float | None = None,
-        rule: str = "minima",
-        merge_window: float = 0.5,
-        count_caps: Sequence[int | None] | None = None,
+        rules: StreamRules | None = None,
     ) -> None:
         euclid = check_metric(metric)
+        rules = StreamRules() if rules is None else rules
+        rule, merge_window, count_caps = rules.detection, rules.merge_window, rules.count_caps
         if rule not in RULES:
             raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
         sig = check_sigma_min(sigma_min)
@@ -399,9 +431,7 @@ class StreamingDetector:
             n_dims=base.n_dims,
             rate=rate,
             max_gap=max_gap,
-            rule=base._rule,
-            merge_window=base._merge_window,
-            count_caps=base._caps,
+            rules=StreamRules(base._rule, base._merge_window, base._caps),
         )
 
     # ------------------------------------------------------------------ state
@@ -439,7 +469,7 @@ class StreamingDetector:
             for x, dim in enumerate(s.dims):
                 cell_keys.append((length, dim))
                 # the offline path z-normalises the (already normalised) values again
-                q_parts.append(_ks.znorm_1d(np.ascontiguousarray(s.values[:, x]), sigma_min))
+                q_parts.append(_ks.znorm_1d(kernel_array(s.values[:, x]), sigma_min))
             q_off += length * len(s.dims)
             h_off += hlen
         # the window statistics of each distinct (length, dim) are computed once
@@ -839,6 +869,7 @@ class StreamingDetector:
             )
         if arr.shape[0] == 0:
             return []
+        arr = kernel_array(arr)  # one specialisation of the kernel, whatever the layout
         cap = arr.shape[0] * len(self._shapelets)
         out_i = np.empty((cap, 3), dtype=np.int64)
         out_d = np.empty(cap)

@@ -26,6 +26,20 @@ def stderr_progress(quiet: bool = False) -> Callable[[str], None] | None:
     return report
 
 
+def command_line(args: Any) -> str:
+    """Return the command line that ran (for provenance), its arguments quoted.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> command_line(argparse.Namespace(argv=["report", "my data.csv", "--out", "r"]))
+    "mtshapelets report 'my data.csv' --out r"
+    """
+    import shlex
+
+    return shlex.join(["mtshapelets", *getattr(args, "argv", [])])
+
+
 @contextlib.contextmanager
 def compile_notice(stream: TextIO | None = None) -> Iterator[dict[str, float]]:
     """Say on ``stream`` (stderr) when numba compiles instead of loading its cache.
@@ -58,7 +72,8 @@ def compile_notice(stream: TextIO | None = None) -> Iterator[dict[str, float]]:
                 if tally["kernels"] == 0:
                     stream.write(
                         "compiling the numba kernels (first run after installing or "
-                        "upgrading: about a minute; cached for later runs) ...\n"
+                        "upgrading: about a minute; cached for later runs; "
+                        "`mtshapelets warmup` does it up front) ...\n"
                     )
                     stream.flush()
                 state["t0"] = time.perf_counter()

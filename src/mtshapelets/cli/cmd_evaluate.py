@@ -22,6 +22,7 @@ from mtshapelets.cli._params import (
     learning_params,
     nonnegative_int,
 )
+from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "cross-validate event detection on a data set and print Table I"
 
@@ -82,19 +83,18 @@ def _detector_factory() -> Any:
     return ShapeletEventDetector
 
 
-def _progress(line: str) -> None:
-    sys.stderr.write(f"evaluate: {line}\n")
-    sys.stderr.flush()
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``evaluate``; return the exit status."""
-    from mtshapelets._atomic import atomic_open
-    from mtshapelets.evaluation import cross_validate
-
     if args.json is not None:
         check_output_path(args.json)  # fail before the long run, not after it
-    progress = None if args.quiet else _progress
+    with ProgressDisplay("evaluate: ", quiet=args.quiet) as display:
+        return _evaluate(args, display.callback)
+
+
+def _evaluate(args: argparse.Namespace, progress) -> int:
+    from mtshapelets._atomic import atomic_open
+    from mtshapelets.evaluation import FoldRunner, cross_validate
+
     dataset = _load_dataset(args.data)
     if progress:
         progress(f"{len(dataset)} episodes, classes {', '.join(dataset.classes) or '(none)'}")
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         min_class_episodes=args.min_class_episodes,
         progress=progress,
-        detector_factory=_detector_factory(),
+        runner=FoldRunner(detector_factory=_detector_factory()),
     )
     sys.stdout.write(result.table(fmt=args.format) + "\n")
     sys.stdout.flush()
