@@ -30,11 +30,13 @@ import json
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
 from mtshapelets import ShapeletEventDetector
 from mtshapelets._bank import SeriesBank
+from mtshapelets._rules import fit_caps
 from mtshapelets.evaluation.metrics import EvaluationResult, _score
 from mtshapelets.evaluation.splits import kfold_indices
 from mtshapelets.simulation import simulate_wiping
@@ -50,14 +52,11 @@ def _variants(selection: str, counted: str | None):
 
 
 def _caps(det: ShapeletEventDetector, train, rule: str) -> dict[str, int]:
+    """Return the caps ``fit`` computes with the count cap on and detection ``rule``."""
     det.set_params(detection=rule, count_cap=True)
     bank = SeriesBank(train.series, det.sigma_min_)
-
-    class _Found:
-        shapelets = det.shapelets_
-        counts: dict = {}  # noqa: RUF012
-
-    return det._caps(bank, train.labels, _Found, det.rules())
+    found = SimpleNamespace(shapelets=det.shapelets_, counts={})
+    return fit_caps(bank, train.labels, found, det.get_params())
 
 
 def measure(scenario: str, seed: int, episodes: int, folds: int, params: dict) -> dict:

@@ -1,8 +1,9 @@
 r"""Score the paper's learner on simulated scenarios (docs/decisions/hard-scenario.md).
 
 For each scenario and data-set seed: simulate the data set, run 10-fold
-cross-validation of :class:`~mtshapelets.ShapeletEventDetector` with its
-defaults (``cross_validate(ds, {}, folds=10, seed=0)``), and report the
+cross-validation of the paper's learner (:class:`~mtshapelets.ShapeletEventDetector`
+with its defaults and ``method="paper"``: ``cross_validate(ds, {"method":
+"paper"}, folds=10, seed=0)``), and report the
 class-averaged precision and recall, the per-class scores and the mean fit
 time.  Results go to stdout as a Markdown table and, with ``--json``, to a
 file.
@@ -33,7 +34,7 @@ def measure(scenario: str, seed: int, episodes: int, dims: int, folds: int) -> d
     ds = simulate_wiping(episodes, seed=seed, scenario=scenario, dims=dims)
     t_sim = time.perf_counter() - t0
     t0 = time.perf_counter()
-    cv = cross_validate(ds, {}, folds=folds, seed=0)
+    cv = cross_validate(ds, {"method": "paper"}, folds=folds, seed=0)
     t_cv = time.perf_counter() - t0
     classes = {
         lab: {"precision": m.precision, "recall": m.recall, "events": m.events}

@@ -274,3 +274,42 @@ def test_missing_data_file_is_a_one_line_error(tmp_path, capsys):
     code, out, err = run_cli(["evaluate", str(tmp_path / "nope.csv")], capsys)
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and "nope.csv" in err
+
+
+# --------------------------------------------------------------------------
+# --compare: the paper's method and the default learner side by side
+# --------------------------------------------------------------------------
+
+
+def test_compare_prints_both_methods_in_one_table(tmp_path, capsys):
+    from toydata import toy_dataset
+
+    series, labels, events = toy_dataset(seed=3, n=24)
+    db = tmp_path / "db.csv"
+    _write_db_csv(db, series, labels, events)
+    small = ["--folds", "2", "--sl-max", "20", "--n-lengths", "2", "--w-ext", "8"]
+    code, out, err = run_cli(["evaluate", str(db), *small, "--compare"], capsys)
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[0].split() == [
+        "label", "number", "prec", "paper", "recall", "paper", "prec", "default", "recall",
+        "default",
+    ]  # fmt: skip
+    notes = ("paper", "default")
+    rows = {ln.split()[0]: ln.split() for ln in lines[1:] if ln and not ln.startswith(notes)}
+    assert set(rows) == {"rise", "bump", "dip", "average"}
+    assert any(ln.startswith("paper: ") for ln in lines)
+    assert any(ln.startswith("default: ") and "method=default" in ln for ln in lines)
+    # the paper column is the plain evaluate of --method paper on the same folds
+    code, alone, _ = run_cli(["evaluate", str(db), *small, "--method", "paper", "-q"], capsys)
+    paper = {ln.split()[0]: ln.split()[-3:-1] for ln in alone.splitlines()[1:] if ln.split()}
+    for label in ("rise", "bump", "dip", "average"):
+        assert rows[label][-4:-2] == paper[label]  # prec, recall (the labels may carry a *)
+    assert err.count("evaluate: paper: fold ") == 2 and err.count("evaluate: default: fold ") == 2
+
+
+@pytest.mark.parametrize("extra", [["--method", "paper"], ["--json", "x.json"]])
+def test_compare_refuses_method_and_json(tmp_path, capsys, fake, extra):
+    code, out, err = run_cli(["evaluate", "my.csv", "--compare", *extra], capsys)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "--compare" in err and fake == []

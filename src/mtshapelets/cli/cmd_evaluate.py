@@ -3,7 +3,8 @@
 Prints the per-class table on stdout, one progress line per fold on stderr
 (none with ``-q``), and with ``--json OUT`` writes the evaluation JSON of
 ``docs/formats.md`` (only when everything succeeded; the file appears whole
-or not at all).
+or not at all).  ``--compare`` cross-validates the paper's method and the
+default learner on the same folds and prints them side by side in one table.
 """
 
 from __future__ import annotations
@@ -67,6 +68,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--json", metavar="OUT", help="also write the results as JSON (see docs/formats.md) to OUT"
     )
+    parser.add_argument(
+        "--compare",
+        action="store_true",
+        help="cross-validate the paper's method and the default learner on the same folds "
+        "and print one table of both (the other learning options apply to both)",
+    )
     add_quiet_argument(parser)
     add_learning_arguments(parser)
 
@@ -83,8 +90,19 @@ def _detector_factory() -> Any:
     return ShapeletEventDetector
 
 
+#: the learners of ``--compare``, in the table's order
+COMPARED = ("paper", "default")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``evaluate``; return the exit status."""
+    if args.compare and (args.method is not None or args.json is not None):
+        flag = "--method" if args.method is not None else "--json"
+        sys.stderr.write(
+            f"mtshapelets evaluate: error: --compare runs both methods and prints one table; "
+            f"leave out {flag} (or run evaluate once per --method)\n"
+        )
+        return 2
     if args.json is not None:
         check_output_path(args.json)  # fail before the long run, not after it
     with ProgressDisplay("evaluate: ", quiet=args.quiet) as display:
@@ -98,16 +116,29 @@ def _evaluate(args: argparse.Namespace, progress) -> int:
     dataset = _load_dataset(args.data)
     if progress:
         progress(f"{len(dataset)} episodes, classes {', '.join(dataset.classes) or '(none)'}")
-    result = cross_validate(
-        dataset,
-        learning_params(args),
-        folds=args.folds,
-        train_fraction=args.train_fraction,
-        seed=args.seed,
-        min_class_episodes=args.min_class_episodes,
-        progress=progress,
-        runner=FoldRunner(detector_factory=_detector_factory()),
-    )
+
+    def run_cv(params: dict[str, Any], note=progress) -> Any:
+        return cross_validate(
+            dataset,
+            params,
+            folds=args.folds,
+            train_fraction=args.train_fraction,
+            seed=args.seed,
+            min_class_episodes=args.min_class_episodes,
+            progress=note,
+            runner=FoldRunner(detector_factory=_detector_factory()),
+        )
+
+    if args.compare:
+        from mtshapelets.evaluation.tables import comparison_data
+
+        results = []
+        for method in COMPARED:
+            note = (lambda m, tag=method: progress(f"{tag}: {m}")) if progress else None
+            results.append((method, run_cv({**learning_params(args), "method": method}, note)))
+        sys.stdout.write(comparison_data(results).format(args.format) + "\n")
+        return 0
+    result = run_cv(learning_params(args))
     sys.stdout.write(result.table(fmt=args.format) + "\n")
     sys.stdout.flush()
     if args.json is not None:

@@ -6,6 +6,8 @@ report renders the same object to HTML.
 
 * :func:`table1_data` / :func:`metrics_table`: Table I (label, number, prec,
   recall, Δ time [s] and an "average" row).
+* :func:`comparison_data`: several learners on the same folds side by side
+  (label, number, then precision and recall of each).
 * :func:`table2_data` / :func:`pruning_table`: Table II (train fraction,
   extrema, cluster, candidates left, fit runtime, average precision and
   recall) from the rows of :func:`~mtshapelets.evaluation.table2.table2_rows`.
@@ -22,6 +24,7 @@ from typing import Any
 
 __all__ = [
     "Table",
+    "comparison_data",
     "format_number",
     "format_share",
     "format_table",
@@ -257,6 +260,60 @@ def table1_data(
         notes.append(caption)
     header = ("label", "number", "prec", "recall", "Δ time [s]")
     return Table(header, tuple(rows), notes=tuple(notes))
+
+
+def comparison_data(results: Sequence[tuple[str, Any]]) -> Table:
+    """One table of several cross-validations of the same data: precision and recall of each.
+
+    Parameters
+    ----------
+    results : sequence of (str, CrossValidationResult)
+        A name (``"paper"``, ``"default"``) and the result of each learner,
+        all on the same data set and split.
+
+    Returns
+    -------
+    Table
+        Columns ``label``, ``number``, then ``prec`` and ``recall`` of each
+        learner; an "average" row; one note per learner (its
+        :meth:`~mtshapelets.evaluation.CrossValidationResult.describe`).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from mtshapelets.evaluation.metrics import ClassMetrics, average_metrics
+    >>> def cv(tp):
+    ...     ms = {"push": ClassMetrics("push", tp, 10 - tp, 10 - tp, 0, 45, 25.0)}
+    ...     avg = average_metrics(list(ms.values()))
+    ...     return SimpleNamespace(classes=ms, average=avg, describe=lambda: f"tp {tp}")
+    >>> t = comparison_data([("paper", cv(8)), ("default", cv(10))])
+    >>> t.header
+    ('label', 'number', 'prec paper', 'recall paper', 'prec default', 'recall default')
+    >>> t.rows[0]
+    ('push', '10', '0.800', '0.800', '1.000', '1.000')
+    """
+    if not results:
+        raise ValueError("comparison_data needs at least one result")
+    labels: dict[str, int] = {}
+    for _, res in results:
+        for label, m in res.classes.items():
+            labels.setdefault(label, m.events)
+    rows = []
+    for label in sorted(labels):
+        row = [label, str(labels[label])]
+        for _, res in results:
+            m = res.classes.get(label)
+            row += [_num(m.precision), _num(m.recall)] if m is not None else ["n/a", "n/a"]
+        rows.append(tuple(row))
+    avg = ["average", "-"]
+    for _, res in results:
+        avg += [_num(res.average["precision"]), _num(res.average["recall"])]
+    rows.append(tuple(avg))
+    header = ["label", "number"]
+    for name, _ in results:
+        header += [f"prec {name}", f"recall {name}"]
+    notes = tuple(f"{name}: {res.describe()}" for name, res in results)
+    return Table(tuple(header), tuple(rows), notes=notes)
 
 
 def metrics_table(
