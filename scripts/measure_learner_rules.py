@@ -64,6 +64,7 @@ def measure(scenario: str, seed: int, episodes: int, folds: int, params: dict) -
     ds = simulate_wiping(episodes, seed=seed, scenario=scenario)
     parts: dict[str, list[EvaluationResult]] = {}
     fit_s: dict[str, list[float]] = {}
+    sigmas: list[float] = []
     for train_idx, test_idx in kfold_indices(len(ds), folds, seed=0):
         train, test = ds.subset(train_idx), ds.subset(test_idx)
         for selection, counted in FITS:
@@ -77,6 +78,8 @@ def measure(scenario: str, seed: int, episodes: int, folds: int, params: dict) -
             t0 = time.perf_counter()
             det.fit(train.series, train.labels)
             fit_s.setdefault(selection + "/" + str(counted), []).append(time.perf_counter() - t0)
+            if selection == "gain":
+                sigmas.append(float(det.sigma_min_))
             for rule, cap in _variants(selection, counted):
                 det.count_caps_ = _caps(det, train, rule) if cap else {}
                 det.set_params(detection=rule, count_cap=cap)
@@ -93,35 +96,75 @@ def measure(scenario: str, seed: int, episodes: int, folds: int, params: dict) -
             },
         }
     out["fit_seconds"] = {k: float(np.mean(v)) for k, v in fit_s.items()}
+    out["sigma_min"] = [min(sigmas), max(sigmas)]
     return out
 
 
+#: the variants by the rule(s) they turn on, in the table's order
+NAMES = {
+    "gain/minima/nocap": "paper",
+    "count/minima/nocap": "count selection alone",
+    "gain/excursion/nocap": "excursion detection alone",
+    "gain/minima/cap": "count cap alone",
+    "count/excursion/nocap": "count + excursion",
+    "count/minima/cap": "count + cap",
+    "gain/excursion/cap": "excursion + cap",
+    "count/excursion/cap": "all three (method='default' before this measurement)",
+}
+
+
+def _fit_key(key: str) -> str:
+    s, d, _ = key.split("/")
+    return "gain/None" if s == "gain" else f"count/{d}"
+
+
+def _class_mean(vs: list[dict], c: str, what: str) -> float:
+    vals = [v["classes"][c][what] for v in vs if v["classes"].get(c, {}).get(what) is not None]
+    return float(np.mean(vals)) if vals else float("nan")
+
+
 def table(rows: list[dict]) -> str:
-    """Markdown: per scenario and variant, means over seeds and the per-class minimum."""
+    """Markdown: per scenario and variant, means (sd) over seeds, per-class minimum, fit time."""
     lines = [
-        "| scenario | selection | detection | cap | precision | recall | min class P | "
-        "min class R | seeds |",
+        "| scenario | rules | precision (sd) | recall (sd) | min class P | min class R | "
+        "fit [s] | seeds above paper P, R | seeds |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for sc in dict.fromkeys(r["scenario"] for r in rows):
         sel = [r for r in rows if r["scenario"] == sc]
-        for key in sel[0]["variants"]:
+        paper = [r["variants"]["gain/minima/nocap"] for r in sel]
+        for key in NAMES:
             vs = [r["variants"][key] for r in sel]
-            p = np.mean([v["precision"] for v in vs])
-            q = np.mean([v["recall"] for v in vs])
+            p = np.array([v["precision"] for v in vs])
+            q = np.array([v["recall"] for v in vs])
             classes = vs[0]["classes"]
-            minp = min(
-                np.nanmean([v["classes"][c]["precision"] or np.nan for v in vs]) for c in classes
-            )
-            minr = min(
-                np.nanmean([v["classes"][c]["recall"] or np.nan for v in vs]) for c in classes
-            )
-            s, d, cap = key.split("/")
-            name = {"gain/minima/nocap": " (paper)", "count/excursion/cap": " (default)"}
+            minp = min(_class_mean(vs, c, "precision") for c in classes)
+            minr = min(_class_mean(vs, c, "recall") for c in classes)
+            fit = np.mean([r["fit_seconds"][_fit_key(key)] for r in sel])
+            wp = sum(v["precision"] > b["precision"] for v, b in zip(vs, paper, strict=True))
+            wr = sum(v["recall"] > b["recall"] for v, b in zip(vs, paper, strict=True))
+            wins = "-" if key == "gain/minima/nocap" else f"{wp}/{len(vs)}, {wr}/{len(vs)}"
             lines.append(
-                f"| {sc} | {s} | {d} | {cap}{name.get(key, '')} | {p:.3f} | {q:.3f} | "
-                f"{minp:.3f} | {minr:.3f} | {','.join(str(r['seed']) for r in sel)} |"
+                f"| {sc} | {NAMES[key]} | {p.mean():.3f} ({p.std():.3f}) | "
+                f"{q.mean():.3f} ({q.std():.3f}) | {minp:.3f} | {minr:.3f} | {fit:.2f} | "
+                f"{wins} | {','.join(str(r['seed']) for r in sel)} |"
             )
+    return "\n".join(lines)
+
+
+def per_class(rows: list[dict], scenario: str, keys: tuple[str, ...]) -> str:
+    """Markdown: per class, precision / recall of each variant, mean over seeds."""
+    sel = [r for r in rows if r["scenario"] == scenario]
+    if not sel:
+        return ""
+    head = " | ".join(f"{NAMES[k].split(' (')[0]} P | R" for k in keys)
+    lines = [f"| class | {head} |", "|---|" + "---|---|" * len(keys)]
+    for c in sorted(sel[0]["variants"][keys[0]]["classes"]):
+        cells = []
+        for k in keys:
+            vs = [r["variants"][k] for r in sel]
+            cells += [f"{_class_mean(vs, c, what):.3f}" for what in ("precision", "recall")]
+        lines.append(f"| {c} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -139,6 +182,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.table is not None:
         rows = [json.loads(line) for line in args.table.read_text().splitlines() if line]
         print(table(rows))
+        for sc in dict.fromkeys(r["scenario"] for r in rows):
+            print(f"\nper class, {sc}, mean over seeds:\n")
+            print(per_class(rows, sc, ("gain/minima/nocap", "count/excursion/cap")))
         return 0
     for seed in args.seeds:
         for sc in args.scenario:

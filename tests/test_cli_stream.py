@@ -23,7 +23,9 @@ RATE = 25.0
 @pytest.fixture(scope="module")
 def model(tmp_path_factory):
     series, labels, _ = toy_dataset(seed=1)
-    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=5).fit(series, labels)
+    # the count cap needs the whole episode (not causal): a stream equals offline without it
+    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=5, count_cap=False)
+    det.fit(series, labels)
     path = tmp_path_factory.mktemp("model") / "model.json"
     det.save(path)
     stream_series = np.concatenate(series[6:16])  # one continuous recording
@@ -254,3 +256,20 @@ def test_bag_input(model, tmp_path, capsys, fmt):
     rc = main(["stream", str(path), "--bag", str(bag), "--topic", "/ft", "--bag-rate", "100"])
     cap2 = capsys.readouterr()
     assert rc == 0 and cap2.out == cap.out
+
+
+def test_count_cap_model_says_what_the_stream_applies(model, tmp_path, capsys, monkeypatch):
+    """A per-episode cap is not causal: ``stream`` says it keeps the first events instead."""
+    path, _, series = model
+    capped = mts.ShapeletEventDetector.load(path)
+    capped.set_params(count_cap=True)
+    capped.count_caps_ = {c: 1 for c in capped.classes_}
+    p = tmp_path / "capped.json"
+    capped.save(p)
+    text = "\n".join(csv_lines(series)) + "\n"
+    rc, out, err = run_cli(["stream", str(p)], text, capsys, monkeypatch)
+    assert rc == 0 and err.startswith("note: the model's per-episode count cap")
+    per_class = {}
+    for r in out:
+        per_class[r["label"]] = per_class.get(r["label"], 0) + 1
+    assert per_class and max(per_class.values()) == 1  # the first event of each class only
