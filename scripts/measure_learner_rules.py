@@ -11,8 +11,8 @@ episodes exactly as ``fit`` does), so one fold gives the eight variants
 
     selection in {gain, count} x detection in {minima, excursion} x cap in {off, on}
 
-(``gain / minima / off`` is ``method="paper"``; ``count / excursion / on``
-is ``method="default"``).  Counts are summed over folds per class, as
+(``gain / minima / off`` is ``method="paper"``; ``gain / excursion / on``
+is ``method="default"``, chosen by this measurement).  Counts are summed over folds per class, as
 ``cross_validate`` does.  Each finished (scenario, seed) is appended as one
 JSON line to ``--out``; ``--table`` prints the Markdown table of a file.
 
@@ -108,9 +108,13 @@ NAMES = {
     "gain/minima/cap": "count cap alone",
     "count/excursion/nocap": "count + excursion",
     "count/minima/cap": "count + cap",
-    "gain/excursion/cap": "excursion + cap",
-    "count/excursion/cap": "all three (method='default' before this measurement)",
+    "gain/excursion/cap": "excursion + cap (method='default')",
+    "count/excursion/cap": "all three",
 }
+
+
+#: the variants of the per-class table: paper, the chosen default, all three rules
+SHOWN = ("gain/minima/nocap", "gain/excursion/cap", "count/excursion/cap")
 
 
 def _fit_key(key: str) -> str:
@@ -123,11 +127,21 @@ def _class_mean(vs: list[dict], c: str, what: str) -> float:
     return float(np.mean(vals)) if vals else float("nan")
 
 
+def _wins(vs: list[dict], paper: list[dict]) -> str:
+    """``above/below`` paper over the seeds, for precision; recall."""
+    out = []
+    for what in ("precision", "recall"):
+        up = sum(v[what] > b[what] + 1e-12 for v, b in zip(vs, paper, strict=True))
+        down = sum(v[what] < b[what] - 1e-12 for v, b in zip(vs, paper, strict=True))
+        out.append(f"{up}/{down}")
+    return "; ".join(out)
+
+
 def table(rows: list[dict]) -> str:
     """Markdown: per scenario and variant, means (sd) over seeds, per-class minimum, fit time."""
     lines = [
         "| scenario | rules | precision (sd) | recall (sd) | min class P | min class R | "
-        "fit [s] | seeds above paper P, R | seeds |",
+        "fit [s] | seeds above / below paper: P; R | seeds |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for sc in dict.fromkeys(r["scenario"] for r in rows):
@@ -141,9 +155,7 @@ def table(rows: list[dict]) -> str:
             minp = min(_class_mean(vs, c, "precision") for c in classes)
             minr = min(_class_mean(vs, c, "recall") for c in classes)
             fit = np.mean([r["fit_seconds"][_fit_key(key)] for r in sel])
-            wp = sum(v["precision"] > b["precision"] for v, b in zip(vs, paper, strict=True))
-            wr = sum(v["recall"] > b["recall"] for v, b in zip(vs, paper, strict=True))
-            wins = "-" if key == "gain/minima/nocap" else f"{wp}/{len(vs)}, {wr}/{len(vs)}"
+            wins = "-" if key == "gain/minima/nocap" else _wins(vs, paper)
             lines.append(
                 f"| {sc} | {NAMES[key]} | {p.mean():.3f} ({p.std():.3f}) | "
                 f"{q.mean():.3f} ({q.std():.3f}) | {minp:.3f} | {minr:.3f} | {fit:.2f} | "
@@ -184,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
         print(table(rows))
         for sc in dict.fromkeys(r["scenario"] for r in rows):
             print(f"\nper class, {sc}, mean over seeds:\n")
-            print(per_class(rows, sc, ("gain/minima/nocap", "count/excursion/cap")))
+            print(per_class(rows, sc, SHOWN))
         return 0
     for seed in args.seeds:
         for sc in args.scenario:

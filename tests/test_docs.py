@@ -156,7 +156,8 @@ def _documented_keys(marker):
 @pytest.fixture(scope="module")
 def model_dict(tmp_path_factory):
     series, labels, _ = toy_dataset(seed=3, n=24)
-    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=8)
+    # the count selection and the cap (on by default) write their keys too
+    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=8, selection="count")
     det.fit(series, labels, rate=25.0, dim_names=("x", "y", "z"))
     path = tmp_path_factory.mktemp("model") / "model.json"
     det.save(path)  # the file users get

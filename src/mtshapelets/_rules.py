@@ -40,7 +40,9 @@ __all__ = [
 #: the learners: their selection, detection rule and count cap
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {"selection": "gain", "detection": "minima", "count_cap": False},
-    "default": {"selection": "count", "detection": "excursion", "count_cap": True},
+    # measured rule by rule (docs/decisions/learner-rules.md): the count selection
+    # cost recall on every seed of both scenarios, so it is off
+    "default": {"selection": "gain", "detection": "excursion", "count_cap": True},
 }
 
 
