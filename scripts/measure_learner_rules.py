@@ -11,8 +11,9 @@ episodes exactly as ``fit`` does), so one fold gives the eight variants
 
     selection in {gain, count} x detection in {minima, excursion} x cap in {off, on}
 
-(``gain / minima / off`` is ``method="paper"``; ``gain / excursion / on``
-is ``method="default"``, chosen by this measurement).  Counts are summed over folds per class, as
+(``gain / minima / off`` is ``method="paper"``; ``gain / minima / on``
+is ``method="default"``, chosen by this measurement).  Counts are summed
+over folds per class, as
 ``cross_validate`` does.  Each finished (scenario, seed) is appended as one
 JSON line to ``--out``; ``--table`` prints the Markdown table of a file.
 
@@ -105,16 +106,16 @@ NAMES = {
     "gain/minima/nocap": "paper",
     "count/minima/nocap": "count selection alone",
     "gain/excursion/nocap": "excursion detection alone",
-    "gain/minima/cap": "count cap alone",
+    "gain/minima/cap": "count cap alone (method='default')",
     "count/excursion/nocap": "count + excursion",
     "count/minima/cap": "count + cap",
-    "gain/excursion/cap": "excursion + cap (method='default')",
+    "gain/excursion/cap": "excursion + cap",
     "count/excursion/cap": "all three",
 }
 
 
-#: the variants of the per-class table: paper, the chosen default, all three rules
-SHOWN = ("gain/minima/nocap", "gain/excursion/cap", "count/excursion/cap")
+#: the variants of the per-class table: paper, the chosen default (cap), all three rules
+SHOWN = ("gain/minima/nocap", "gain/minima/cap", "count/excursion/cap")
 
 
 def _fit_key(key: str) -> str:

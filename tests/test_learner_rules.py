@@ -163,7 +163,7 @@ def test_count_cap_from_training_limits_detection():
         labels.append({"bump"} if i % 2 == 0 else set())
     det = ShapeletEventDetector(sl_max=10, n_lengths=1, w_ext=4, sigma_min=0.2)
     det.fit(series, labels)
-    assert det.rules() == {"selection": "gain", "detection": "excursion", "count_cap": True}
+    assert det.rules() == {"selection": "gain", "detection": "minima", "count_cap": True}
     assert det.count_caps_ == {"bump": 1}
     test = rng.normal(0, 0.05, size=(200, 1))
     for a in (20, 80, 140):

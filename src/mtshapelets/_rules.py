@@ -40,9 +40,10 @@ __all__ = [
 #: the learners: their selection, detection rule and count cap
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {"selection": "gain", "detection": "minima", "count_cap": False},
-    # measured rule by rule (docs/decisions/learner-rules.md): the count selection
-    # cost recall on every seed of both scenarios, so it is off
-    "default": {"selection": "gain", "detection": "excursion", "count_cap": True},
+    # measured rule by rule (docs/decisions/learner-rules.md): only the count cap
+    # never fell below the paper; the count selection and the excursion rule cost
+    # recall on some seeds, so they are off (and stay available as overrides)
+    "default": {"selection": "gain", "detection": "minima", "count_cap": True},
 }
 
 
