@@ -15,7 +15,8 @@ The checks:
 - ``table2``: the quick Table II rows of the demo (10 % split, pruning
   ``cluster`` and ``both``, the paper's Table II parameters).
 
-Run ``python scripts/paper_fingerprints.py --write`` to record the reference
+Every fit runs with ``method="paper"`` (:data:`PAPER`).  Run ``python
+scripts/paper_fingerprints.py --write`` to record the reference
 (``tests/data/paper_fingerprints.json``) and ``python
 scripts/paper_fingerprints.py`` to compare against it (exit 1 on a change);
 ``tests/test_paper_exact.py`` runs the comparison in the suite.
@@ -43,6 +44,10 @@ REFERENCE = Path(__file__).resolve().parents[1] / "tests" / "data" / "paper_fing
 #: the paper's Table I and Table II parameters (their captions)
 TABLE1 = {"d_max": 0.5, "sigma_min": 0.325, "w_ext": 25, "n_lengths": 3, "sl_max": 50}
 TABLE2 = {"d_max": 0.5, "sigma_min": 0.4, "n_lengths": 3, "w_ext": 25, "sl_max": 50}
+
+
+#: the parameters that select the paper's method (its models leave them out)
+PAPER = {"method": "paper"}
 
 
 def model_hash(det: Any) -> str:
@@ -129,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"paper fingerprints: recorded under {recorded}, this is {environment()}; "
                   "record them again from the code before the change", file=sys.stderr)
             return 2
-    got = fingerprints()
+    got = fingerprints(extra=PAPER)
     got["environment"] = environment()
     if args.write:
         REFERENCE.parent.mkdir(parents=True, exist_ok=True)
@@ -144,6 +149,10 @@ def main(argv: list[str] | None = None) -> int:
     for key in want:
         if got.get(key) != want[key]:
             print(f"  {key}", file=sys.stderr)
+            if isinstance(want[key], dict):
+                for sub in want[key]:
+                    if got[key].get(sub) != want[key][sub]:
+                        print(f"    {sub}: {got[key].get(sub)!r}", file=sys.stderr)
     return 1
 
 

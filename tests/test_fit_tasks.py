@@ -17,7 +17,8 @@ from mtshapelets._search import (
     task_groups,
 )
 
-PARAMS = {"sl_max": 30, "n_lengths": 2, "w_ext": 10}
+#: the tasks split the gain search (``selection="count"`` runs as one search)
+PARAMS = {"sl_max": 30, "n_lengths": 2, "w_ext": 10, "method": "paper"}
 
 
 def model_text(det):

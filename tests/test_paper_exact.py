@@ -34,7 +34,7 @@ def test_paper_method_fingerprints_unchanged():
             f"reference recorded under {want.get('environment')}, this is {mod.environment()} "
             "(see scripts/paper_fingerprints.py)"
         )
-    got = mod.fingerprints()
+    got = mod.fingerprints(extra=mod.PAPER)
     assert got["demo"]["table1"] == want["demo"]["table1"]
     for key in ("evaluate", "demo", "table2"):
         assert got[key] == want[key], f"{key} fingerprints changed"
@@ -50,7 +50,7 @@ def test_model_hash_ignores_run_dependent_fields():
     for s in series[::2]:
         s[20:32, 0] += 4 * np.hanning(12)
     labels = [{"bump"} if i % 2 == 0 else set() for i in range(8)]
-    det = ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5).fit(series, labels)
+    det = ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5, method="paper").fit(series, labels)
     mod = _script()
     h = mod.model_hash(det)
     det.fit_seconds_ += 1.0

@@ -20,7 +20,7 @@ import pytest
 
 import mtshapelets as mts
 from mtshapelets._bank import METRICS
-from mtshapelets._params import PARAMS, params_markdown, validate_params
+from mtshapelets._params import PARAMS, param, params_markdown, validate_params
 from mtshapelets.candidates import PRUNING
 from mtshapelets.cli import main
 from mtshapelets.cli._params import add_learning_arguments, learning_params
@@ -76,8 +76,21 @@ def test_choices_are_the_codes_choices():
 def test_model_json_params_follow_the_table(fitted):
     det = fitted[0]
     params = det.to_dict()["params"]
-    assert list(params) == [p.key for p in PARAMS if not p.omit_default]
+    assert list(params) == [p.key for p in PARAMS if p.written(p.default)]
     assert params == {k: v for k, v in det.get_params().items() if k in params}
+
+
+def test_a_paper_model_is_the_model_from_before_the_learner(fitted, tmp_path):
+    """``method="paper"`` writes none of the learner's keys; a file without them is paper."""
+    _, series, labels = fitted
+    paper = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5, method="paper")
+    data = paper.fit(series, labels).to_dict()
+    later = {"method", "selection", "detection", "count_cap", "merge_window", "gain_slack"}
+    assert not later & set(data["params"]) and "pool_size" not in data["params"]
+    p = tmp_path / "paper.json"
+    paper.save(p)
+    assert mts.ShapeletEventDetector.load(p).method == "paper"
+    assert mts.ShapeletEventDetector.load(p).rules()["selection"] == "gain"
 
 
 def test_a_later_parameter_is_written_only_when_it_is_not_its_default(fitted, tmp_path):
@@ -223,8 +236,7 @@ def test_saved_params_are_byte_identical(fitted, tmp_path):
     p = tmp_path / "m.json"
     det.save(p)
     text = p.read_text()
-    later = {p.name for p in PARAMS if p.omit_default}  # added later: written only when set
-    before = {k: v for k, v in det.get_params().items() if k not in later}
+    before = {k: v for k, v in det.get_params().items() if param(k).written(v)}
     want = json.dumps({"params": before}, indent=1)[2:-2].strip()
     assert want in text
 

@@ -38,6 +38,7 @@ __all__ = [
     "Optional",
     "Param",
     "Samples",
+    "Switch",
     "TuneGrid",
     "param",
     "params_markdown",
@@ -279,9 +280,21 @@ class FloatRange(Domain):
 
 @dataclass(frozen=True)
 class Choice(Domain):
-    """One string of a closed set."""
+    """One string of a closed set.
+
+    With a ``noun`` the command line parses the option itself (no argparse
+    ``choices``), so a bad value gets one line that names it.
+
+    Examples
+    --------
+    >>> Choice(("default", "paper"), noun="method").parse("best")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown method 'best': choose one of default, paper
+    """
 
     values: tuple[str, ...]
+    noun: str | None = None
 
     def check(self, name: str, value: object) -> None:
         if not isinstance(value, str) or value not in self.values:
@@ -289,6 +302,10 @@ class Choice(Domain):
 
     def parse(self, text: str) -> str:
         if text not in self.values:
+            if self.noun is not None:
+                raise ValueError(
+                    f"unknown {self.noun} {text!r}: choose one of {', '.join(self.values)}"
+                )
             raise ValueError(f"expected one of {', '.join(self.values)}, got {text!r}")
         return text
 
@@ -296,8 +313,35 @@ class Choice(Domain):
         return "string: " + ", ".join(f'`"{v}"`' for v in self.values)
 
     @property
-    def choices(self) -> tuple[str, ...]:
-        return self.values
+    def choices(self) -> tuple[str, ...] | None:
+        return None if self.noun is not None else self.values
+
+
+@dataclass(frozen=True)
+class Switch(Domain):
+    """``True`` or ``False`` (``on`` / ``off`` on the command line).
+
+    Examples
+    --------
+    >>> Switch().parse("on")
+    True
+    >>> Switch().check("count_cap", 1)
+    Traceback (most recent call last):
+    ...
+    ValueError: count_cap must be True or False, got 1
+    """
+
+    def check(self, name: str, value: object) -> None:
+        if not isinstance(value, bool):
+            raise ValueError(f"{name} must be True or False, got {value!r}")
+
+    def parse(self, text: str) -> bool:
+        if text not in ("on", "off"):
+            raise ValueError(f"expected on or off, got {text!r}")
+        return text == "on"
+
+    def describe(self) -> str:
+        return "bool"
 
 
 @dataclass(frozen=True)
@@ -449,6 +493,12 @@ class Param:
         must reproduce the behaviour from before it existed, so models fitted
         without it stay byte-identical and files written before it load with
         the default.
+    legacy : object or None
+        The value that reproduces the behaviour from before the parameter
+        existed, where the default does not (``method``: ``"paper"``; the
+        default is the newer learner).  With ``omit_default`` the key is left
+        out while the value is ``legacy`` instead of the default, and a model
+        file without the key loads with ``legacy``.  ``None``: the default.
     """
 
     name: str
@@ -461,6 +511,7 @@ class Param:
     json_key: str | None = None
     omit_default: bool = False
     const: Any = None
+    legacy: Any = None
 
     @property
     def key(self) -> str:
@@ -475,7 +526,12 @@ class Param:
         """Return whether ``value`` goes into the model JSON (see ``omit_default``)."""
         if not self.omit_default:
             return True
-        return not (type(value) is type(self.default) and value == self.default)
+        return not (type(value) is type(self.absent) and value == self.absent)
+
+    @property
+    def absent(self) -> Any:
+        """The value of a model file without the key (``legacy``, else the default)."""
+        return self.default if self.legacy is None else self.legacy
 
     def cli_help(self) -> str:
         """Return the help line of the command-line option, default included."""
@@ -595,6 +651,76 @@ PARAMS: tuple[Param, ...] = (
         "K",
         omit_default=True,
     ),
+    # the learner (issue 12, docs/decisions/learner-rules.md); method "paper"
+    # is the paper's method exactly, and its models leave every key below out
+    Param(
+        "method",
+        Choice(("default", "paper"), noun="method"),
+        "default",
+        "learner: default (the rules chosen by measurement) or paper (the paper's method exactly)",
+        "--method",
+        "{default,paper}",
+        omit_default=True,
+        legacy="paper",
+    ),
+    Param(
+        "selection",
+        Optional(Choice(("gain", "count"))),
+        None,
+        "override the method's selection: gain (highest information gain) or count "
+        "(match counts per training episode among near-ties)",
+        "--selection",
+        default_text="default: the method's",
+        omit_default=True,
+    ),
+    Param(
+        "detection",
+        Optional(Choice(("minima", "excursion"))),
+        None,
+        "override the method's detection: minima (Alg. 4's relative minima) or excursion "
+        "(one event per below-delta excursion)",
+        "--detection",
+        default_text="default: the method's",
+        omit_default=True,
+    ),
+    Param(
+        "count_cap",
+        Optional(Switch()),
+        None,
+        "override the method's per-series count cap (at most the most matches of a "
+        "training episode)",
+        "--count-cap",
+        "on|off",
+        default_text="default: the method's",
+        omit_default=True,
+    ),
+    Param(
+        "merge_window",
+        FloatRange(0.0),
+        0.5,
+        "gap the excursion rule bridges, as a fraction of len(s)",
+        "--merge-window",
+        "F",
+        omit_default=True,
+    ),
+    Param(
+        "gain_slack",
+        FloatRange(0.0),
+        0.05,
+        "near-tie margin (bits of information gain) of the count selection",
+        "--gain-slack",
+        "B",
+        omit_default=True,
+    ),
+    Param(
+        "pool_size",
+        IntRange(1),
+        64,
+        "most near-ties per class that the count selection compares",
+        "--pool-size",
+        "P",
+        omit_default=True,
+    ),
 )
 
 
@@ -646,7 +772,11 @@ def params_markdown() -> str:
     ]
     for p in PARAMS:
         flag = f"`{p.flag}`" if p.flag else "—"
-        note = " (written only when not the default)" if p.omit_default else ""
+        note = ""
+        if p.omit_default:
+            absent = "the default" if p.legacy is None else f"`{json.dumps(p.legacy)}`"
+            note = f" (written only when not {absent}"
+            note += "; a file without it means it)" if p.legacy is not None else ")"
         rows.append(
             f"| `{p.key}` | {p.domain.describe()} | `{json.dumps(p.default)}` | {flag} "
             f"| {_md(p.help)}{note} |"

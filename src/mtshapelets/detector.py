@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from mtshapelets import model_io
+from mtshapelets import _rules, model_io
 from mtshapelets._bank import SeriesBank, check_sigma_min
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
 from mtshapelets._params import to_samples, validate_params
@@ -22,18 +22,16 @@ from mtshapelets._search import (
     SearchParams,
     candidate_lengths,
     dimension_subsets,
+    fit_lengths,
     probe_stages,
     resolve_sigma_min,
-    search,
     search_tasks,
 )
 from mtshapelets._tuning import fit_tuned
 from mtshapelets._validation import TrainingData, check_series, refuse_ndarray_3d
 from mtshapelets.dataset import Dataset
-from mtshapelets.detection import detect_shapelet
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event
-from mtshapelets.streaming import StreamingDetector
 
 __all__ = ["ShapeletEventDetector", "candidate_lengths", "dimension_subsets", "probe_stages"]
 
@@ -85,6 +83,20 @@ class ShapeletEventDetector(ParamsMixin):
         ``{param: [values]}`` (``README.md``, ``docs/decisions/tuning.md``).
     tune_folds : int, default 3
         Inner folds of ``tune``.
+    method : {"default", "paper"}, default "default"
+        The paper's learner exactly, or the rules kept by measurement (:meth:`rules`).
+    selection : {"gain", "count"} or None, default None
+        Override the method's selection (count: match counts per episode among near-ties).
+    detection : {"minima", "excursion"} or None, default None
+        Override the method's detection (excursion: one event per below-``delta`` run).
+    count_cap : bool or None, default None
+        Override the method's per-series cap (the most matches of a training episode).
+    merge_window : float, default 0.5
+        Gap the excursion rule bridges, as a fraction of ``len(s)``.
+    gain_slack : float, default 0.05
+        Near-tie margin (bits of information gain) of the count selection.
+    pool_size : int, default 64
+        Most near-ties per class that the count selection compares.
 
     Attributes
     ----------
@@ -110,6 +122,8 @@ class ShapeletEventDetector(ParamsMixin):
         Wall time of the last :meth:`fit`.
     tuned_params_, tune_scores_ : dict, list of dict, or None
         With ``tune``: the chosen grid values, and each point's F1/precision/recall.
+    count_caps_ : dict of str to int
+        Per class, the most events one series may give (empty: no cap).
 
     Examples
     --------
@@ -147,6 +161,13 @@ class ShapeletEventDetector(ParamsMixin):
         max_subset_size: int | None = None,
         tune: bool | str | dict | None = None,
         tune_folds: int = 3,
+        method: str = "default",
+        selection: str | None = None,
+        detection: str | None = None,
+        count_cap: bool | None = None,
+        merge_window: float = 0.5,
+        gain_slack: float = 0.05,
+        pool_size: int = 64,
     ) -> None:
         self.sl_max = sl_max
         self.n_lengths = n_lengths
@@ -161,10 +182,26 @@ class ShapeletEventDetector(ParamsMixin):
         self.max_subset_size = max_subset_size
         self.tune = tune
         self.tune_folds = tune_folds
+        self.method = method
+        self.selection = selection
+        self.detection = detection
+        self.count_cap = count_cap
+        self.merge_window = merge_window
+        self.gain_slack = gain_slack
+        self.pool_size = pool_size
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
         validate_params(self.get_params())
+
+    def rules(self) -> dict[str, Any]:
+        """Return the selection, detection rule and count cap in force (method, then overrides).
+
+        >>> ShapeletEventDetector(method="paper", count_cap=True).rules()
+        {'selection': 'gain', 'detection': 'minima', 'count_cap': True}
+        """
+        self._validate_params()
+        return _rules.rules(self.get_params())
 
     def _check_fitted(self) -> None:
         check_is_fitted(self, "shapelets_")
@@ -209,13 +246,7 @@ class ShapeletEventDetector(ParamsMixin):
             return fit_tuned(self, series_list, labels, rate, dim_names, progress)
         data = TrainingData.check(series_list, labels, rate, dim_names)
         sl_max = to_samples("sl_max", self.sl_max, data.rate)
-        lengths = candidate_lengths(sl_max, int(self.n_lengths))
-        longest = max(s.shape[0] for s in data.series)
-        if longest < lengths[0]:
-            raise DataError(
-                f"every episode is shorter than the shortest shapelet: longest episode has "
-                f"{longest} samples, shortest candidate length is {lengths[0]}"
-            )
+        lengths = fit_lengths(sl_max, self.n_lengths, data.series)
         given = None if self.sigma_min is None else check_sigma_min(self.sigma_min)
         sigma_min = resolve_sigma_min(given, data.series, data.label_sets, lengths[0])
         params = SearchParams(
@@ -227,13 +258,12 @@ class ShapeletEventDetector(ParamsMixin):
             dens_neg=self.tie_density == "negative",
             max_subset_size=self.max_subset_size,
         )
+        params = _rules.search_params(params, self.get_params())
         n_tasks = joblib_tasks()
         with numba_threads(self.n_jobs):
             bank = SeriesBank(data.series, sigma_min)
-            if n_tasks > 1:
-                found = search_tasks(bank, data.label_sets, data.classes, params, n_tasks, progress)
-            else:
-                found = search(bank, data.label_sets, data.classes, params, progress)
+            found = search_tasks(bank, data.label_sets, data.classes, params, n_tasks, progress)
+            caps = _rules.fit_caps(bank, data.label_sets, found, self.get_params())
         if not found.shapelets:
             raise DataError(
                 "no class could be learned: every episode with a label is shorter than "
@@ -252,6 +282,7 @@ class ShapeletEventDetector(ParamsMixin):
         self.n_train_ = len(data.series)
         self.class_counts_ = found.class_counts
         self.tuned_params_ = self.tune_scores_ = None
+        self.count_caps_ = caps
         self.fit_seconds_ = time.perf_counter() - t0
         return self
 
@@ -277,16 +308,7 @@ class ShapeletEventDetector(ParamsMixin):
         """
         self._check_fitted()
         refuse_ndarray_3d(series, "detect")
-        t = self._check_input(series)
-        events: list[Event] = []
-        for c in self.classes_:
-            events.extend(
-                detect_shapelet(
-                    self.shapelets_[c], t, self.sigma_min_, self.metric, float(self.minima_window)
-                )
-            )
-        events.sort(key=lambda e: (e.index, e.label))
-        return events
+        return _rules.detect_events(self, self._check_input(series))
 
     def transform(self, series_list: Sequence[np.ndarray]) -> np.ndarray:
         """BMD of every class's shapelet to every series: shape ``(N, n_classes)``.
@@ -322,15 +344,9 @@ class ShapeletEventDetector(ParamsMixin):
         ]
 
     def stream(self):
-        """Return a :class:`~mtshapelets.StreamingDetector` running this model online."""
+        """Return a :class:`~mtshapelets.StreamingDetector` running this model (cap: causal)."""
         self._check_fitted()
-        return StreamingDetector(
-            [self.shapelets_[c] for c in self.classes_],
-            sigma_min=self.sigma_min_,
-            metric=self.metric,
-            minima_window=float(self.minima_window),
-            n_dims=self.n_dims_,
-        )
+        return _rules.streaming_detector(self)
 
     # ------------------------------------------------------------ persistence
     def to_dict(self) -> dict[str, Any]:

@@ -12,8 +12,12 @@ Schema (version 1)::
                   "unlearned_classes": []},
      "classes": {"wipe_start": {"dims": [2], "length": 16, "values": [[...], ...],
                                 "delta": 0.41, "info_gain": 0.97, "density": 0.12,
-                                "provenance": {"episode": 17, "start": 40, ...}}},
+                                "provenance": {"episode": 17, "start": 40, ...},
+                                "count_cap": 2}}},
      "tuning": {...}}    # only when fitted with tune (see docs/formats.md)
+
+``count_cap`` (the most events of the class per series) is written only
+when the model has one (``count_cap`` on, ``docs/decisions/learner-rules.md``).
 
 Floats are written with ``repr`` precision, so a loaded model equals the saved
 one bit for bit.  A non-finite density (degenerate threshold) is written as
@@ -63,6 +67,9 @@ def model_to_dict(det: Any) -> dict[str, Any]:
             "density": _float_out(s.density),
             "provenance": dict(s.provenance),
         }
+        cap = getattr(det, "count_caps_", {}).get(c)
+        if cap is not None:
+            classes[c]["count_cap"] = int(cap)
     out = {
         "format": FORMAT,
         "schema_version": MODEL_SCHEMA_VERSION,
@@ -138,6 +145,9 @@ def _read_params(data: dict, where: str) -> dict[str, Any]:
         except ValueError as exc:
             raise ModelError(f"{where}: params: {exc}") from None
         out[p.name] = value
+    for p in PARAMS:
+        if p.key not in params and p.legacy is not None:
+            out[p.name] = p.legacy  # written before the parameter existed
     return out
 
 
@@ -260,6 +270,15 @@ def _read_dim_names(data: dict, n_dims: int, where: str) -> tuple[str, ...] | No
     return tuple(names)
 
 
+def _read_caps(classes: dict, where: str) -> dict[str, int]:
+    """Return the ``count_cap`` of the classes that have one (an integer >= 1)."""
+    return {
+        str(label): _int(spec["count_cap"], f"{where}: class {str(label)!r}: count_cap", 1)
+        for label, spec in classes.items()
+        if isinstance(spec, dict) and "count_cap" in spec
+    }
+
+
 def _check_header(data: Any, where: str) -> None:
     if not isinstance(data, dict):
         raise ModelError(f"{where}: top level must be a JSON object")
@@ -302,6 +321,7 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
     }
     det.classes_ = tuple(sorted(shapelets))
     det.shapelets_ = {c: shapelets[c] for c in det.classes_}
+    det.count_caps_ = _read_caps(classes, where)
     det.sigma_min_ = sigma_min
     det.n_dims_ = n_dims
     det.rate_ = _read_rate(data, where)

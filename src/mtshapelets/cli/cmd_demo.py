@@ -27,6 +27,9 @@ HELP = "simulate the default data set, cross-validate, print Table I, write the 
 #: The paper's Table I parameters (its caption).
 TABLE1_PARAMS = {"d_max": 0.5, "sigma_min": 0.325, "w_ext": 25, "n_lengths": 3, "sl_max": 50}
 
+#: The demo reproduces the paper: every fit runs the paper's method.
+PAPER = {"method": "paper"}
+
 #: Table II variants: (fractions, pruning modes, full).
 TABLE2_CHOICES = {
     "off": None,
@@ -108,7 +111,8 @@ def _run(args: argparse.Namespace, progress) -> int:
             f"{', '.join(dataset.classes)}"
         )
         progress(f"Table I: {args.folds}-fold cross-validation with the paper's parameters")
-    cv = cross_validate(dataset, TABLE1_PARAMS, folds=args.folds, seed=args.seed, progress=progress)
+    table1 = {**TABLE1_PARAMS, **PAPER}
+    cv = cross_validate(dataset, table1, folds=args.folds, seed=args.seed, progress=progress)
     sys.stdout.write(cv.table() + "\n")
     sys.stdout.flush()
     choice = TABLE2_CHOICES[args.table2]
@@ -131,13 +135,13 @@ def _run(args: argparse.Namespace, progress) -> int:
     rep = build_report(
         dataset,
         out,
-        params=TABLE1_PARAMS,
+        params=table1,
         folds=args.folds,
         seed=args.seed,
         cv=cv,
         table2=choice is not None,
         full=full,
-        table2_params=TABLE2_PARAMS,
+        table2_params={**TABLE2_PARAMS, **PAPER},
         table2_fractions=fractions,
         table2_modes=modes,
         table2_note=note,

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from mtshapelets._params import PARAMS
 from mtshapelets._tuning import needs_dataset
 from mtshapelets.errors import MtsError
 from mtshapelets.evaluation.metrics import (
@@ -164,14 +165,16 @@ class CrossValidationResult:
 
 
 def _shown(name: str, value: Any) -> bool:
-    """Return whether the caption names a parameter (as the model JSON does).
+    """Return whether a parameter goes into the caption and the results.
 
-    A parameter written only when not at its default is left out at its default.
+    Not an execution parameter, and not one the model JSON leaves out at this
+    value (``Param.omit_default``): the paper's runs read as before the later
+    parameters existed.
     """
-    from mtshapelets._params import PARAMS
-
-    row = next((p for p in PARAMS if p.name == name), None)
-    return row is None or row.written(value)
+    if name in _EXECUTION_PARAMS:
+        return False
+    rows = {p.name: p for p in PARAMS}
+    return name not in rows or rows[name].written(value)
 
 
 def _json_value(v: Any) -> Any:
@@ -387,7 +390,7 @@ def cross_validate(
                 + (f", tuned {_tuned_text(fold.tuned)}" if fold.tuned else "")
             )
     assert used is not None  # there is always at least one fold
-    clean = {k: _json_value(v) for k, v in used.items() if k not in _EXECUTION_PARAMS}
+    clean = {k: _json_value(v) for k, v in used.items() if _shown(k, v)}
     return CrossValidationResult(params=clean, split=split, folds=tuple(results))
 
 
