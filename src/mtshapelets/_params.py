@@ -489,6 +489,16 @@ PARAMS: tuple[Param, ...] = (
         "P",
         omit_default=True,
     ),
+    Param(
+        "supervision",
+        Choice(("presence", "timestamps"), noun="supervision"),
+        "presence",
+        "what fit learns from: presence (label sets only) or timestamps (the event times "
+        "too: candidates at them, matches scored by place)",
+        "--supervision",
+        "{presence,timestamps}",
+        omit_default=True,
+    ),
 )
 
 

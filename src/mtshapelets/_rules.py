@@ -35,6 +35,7 @@ __all__ = [
     "rules",
     "search_params",
     "streaming_detector",
+    "transform",
 ]
 
 #: the learners: their selection, detection rule and count cap
@@ -69,10 +70,16 @@ def match_rule(params: Mapping[str, Any], rules_: Mapping[str, Any]) -> MatchRul
     )
 
 
-def search_params(base: SearchParams, params: Mapping[str, Any]) -> SearchParams:
-    """Return ``base`` with the count selection's fields when ``selection="count"``."""
+def search_params(
+    base: SearchParams, params: Mapping[str, Any], stamps: Any = None
+) -> SearchParams:
+    """Return ``base`` with the count selection's fields when ``selection="count"``.
+
+    With ``stamps`` (``supervision="timestamps"``) the near-ties are kept
+    whatever the selection and scored by place (:mod:`mtshapelets._supervision`).
+    """
     rules_ = rules(params)
-    if rules_["selection"] != "count":
+    if rules_["selection"] != "count" and stamps is None:
         return base
     return dataclasses.replace(
         base,
@@ -80,6 +87,7 @@ def search_params(base: SearchParams, params: Mapping[str, Any]) -> SearchParams
         gain_slack=float(params["gain_slack"]),
         pool_size=int(params["pool_size"]),
         match_rule=match_rule(params, rules_),
+        stamps=stamps,
     )
 
 
@@ -149,3 +157,17 @@ def streaming_detector(det: Any) -> StreamingDetector:
             rules_["detection"], float(det.merge_window), [caps.get(c) for c in det.classes_]
         ),
     )
+
+
+def transform(det: Any, series: list[np.ndarray]) -> np.ndarray:
+    """BMD ``(N, n_classes)`` of every class's shapelet of fitted ``det`` to checked ``series``."""
+    out = np.empty((len(series), len(det.classes_)))
+    if not series:
+        return out
+    euclid = det.metric == "euclidean"
+    bank = SeriesBank(series, det.sigma_min_)
+    for k, c in enumerate(det.classes_):
+        s = det.shapelets_[c]
+        q = np.ascontiguousarray(s.values.T[None])
+        out[:, k] = bank.bmd(q, np.array(s.dims, dtype=np.int64), euclid)[0]
+    return out

@@ -17,10 +17,12 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numba
 import numpy as np
 
+from mtshapelets import _supervision
 from mtshapelets._bank import SeriesBank, pad_block, znorm_candidates
 from mtshapelets._kernels import matches as _km
 from mtshapelets._kernels import stats as _ks
@@ -243,6 +245,8 @@ class SearchParams:
     gain_slack: float = 0.0
     pool_size: int = 0
     match_rule: MatchRule = field(default_factory=MatchRule)
+    #: the labelled times (``supervision="timestamps"``, :mod:`mtshapelets._supervision`)
+    stamps: Any = None
 
 
 @dataclass
@@ -513,6 +517,9 @@ def _select_by_count(state: SearchState, c: str) -> tuple[Shapelet, np.ndarray, 
         groups.setdefault((e.shapelet.dims, e.shapelet.length), []).append(k)
     counts = np.empty((len(entries), len(state.bank)), dtype=np.int64)
     rule, euclid = state.params.match_rule, state.params.euclid
+    stamps = state.params.stamps
+    if stamps is not None:
+        return _select_by_place(state, c, entries, groups)
     for rows in groups.values():
         counts[rows] = match_counts(state.bank, [entries[k].shapelet for k in rows], rule, euclid)
     score = _count_score(counts, state.y[c])
@@ -528,6 +535,31 @@ def _select_by_count(state: SearchState, c: str) -> tuple[Shapelet, np.ndarray, 
     prov["near_ties"] = len(entries)
     shp = Shapelet(shp.label, shp.values, shp.dims, shp.delta, shp.info_gain, shp.density, prov)
     return shp, counts[k], float(score[k])
+
+
+def _select_by_place(
+    state: SearchState, c: str, entries: list[_Entry], groups: dict
+) -> tuple[Shapelet, np.ndarray, float]:
+    """Pick the near-tie of ``c`` whose matches best hit its labelled times, then tune ``delta``."""
+    stamps, euclid = state.params.stamps, state.params.euclid
+    events, n_true = stamps.csr[c], stamps.n_true(c)
+    score = np.empty(len(entries))
+    for (_, length), rows in groups.items():
+        rule = state.params.match_rule.kernel_rule(length, euclid)
+        found = _supervision.place_matches(
+            state.bank, [entries[k].shapelet for k in rows], rule, events
+        )
+        score[rows] = _supervision.place_f1(found, n_true)
+    order = sorted(
+        range(len(entries)),
+        key=lambda k: (-score[k], -entries[k].ig, entries[k].dens, entries[k].rank),
+    )
+    shp = entries[order[0]].shapelet
+    prov = dict(shp.provenance)
+    prov["near_ties"] = len(entries)
+    shp = Shapelet(shp.label, shp.values, shp.dims, shp.delta, shp.info_gain, shp.density, prov)
+    rule = state.params.match_rule.kernel_rule(shp.length, euclid)
+    return _supervision.tune_delta(state.bank, shp, rule, events, n_true)
 
 
 def _trim_pool(state: SearchState, c: str) -> list[_Entry]:
@@ -551,6 +583,10 @@ def _step_candidates(state: SearchState, dims_t, length, extrema, use_cluster) -
         positives = np.flatnonzero(yc)
         state.n_windows += int(np.maximum(bank.lengths[positives] - length + 1, 0).sum())
         sets[c] = class_candidates(bank, positives, dims, length, extrema, None, euclid)
+        if state.params.stamps is not None:
+            sets[c] = _supervision.add_stamp_candidates(
+                sets[c], state.params.stamps, c, positives, bank.lengths
+            )
     if use_cluster:
         clustered = cluster_sets(bank, list(sets.values()), float(state.params.d_max), euclid)
         sets = dict(zip(sets, clustered, strict=True))

@@ -8,13 +8,13 @@ and delegates: the search to :mod:`mtshapelets._search`, detection to
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from os import PathLike
 from typing import Any
 
 import numpy as np
 
-from mtshapelets import _rules, model_io
+from mtshapelets import _rules, _supervision, model_io
 from mtshapelets._bank import SeriesBank, check_sigma_min
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
 from mtshapelets._params import validate_params
@@ -89,6 +89,8 @@ class ShapeletEventDetector(ParamsMixin):
         Near-tie margin (bits of information gain) of the count selection.
     pool_size : int, default 64
         Most near-ties per class that the count selection compares.
+    supervision : {"presence", "timestamps"}, default "presence"
+        Learn from label sets only, or from the event times too (:mod:`mtshapelets._supervision`).
 
     Attributes
     ----------
@@ -155,6 +157,7 @@ class ShapeletEventDetector(ParamsMixin):
         merge_window: float = 0.5,
         gain_slack: float = 0.05,
         pool_size: int = 64,
+        supervision: str = "presence",
     ) -> None:
         self.sl_max = sl_max
         self.n_lengths = n_lengths
@@ -174,6 +177,7 @@ class ShapeletEventDetector(ParamsMixin):
         self.merge_window = merge_window
         self.gain_slack = gain_slack
         self.pool_size = pool_size
+        self.supervision = supervision
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
@@ -200,6 +204,7 @@ class ShapeletEventDetector(ParamsMixin):
         rate: float | None = None,
         dim_names: Sequence[str] | None = None,
         progress: Callable[[str], None] | None = None,
+        events: Sequence[Mapping[str, Iterable[int]]] | None = None,
     ) -> ShapeletEventDetector:
         """Learn a shapelet for every class that occurs in ``labels``.
 
@@ -220,6 +225,9 @@ class ShapeletEventDetector(ParamsMixin):
             Called with a short message after each (dimensions, length) step
             (with clustering and 30 or more series: once when its candidates are
             ready, ``step k/n``, and once when they are scored, ``scored k/n``).
+        events : sequence of mappings label -> sample indices, optional
+            Per episode, the times of its events; read only with
+            ``supervision="timestamps"`` (default: a Dataset's own events).
 
         Returns
         -------
@@ -240,7 +248,8 @@ class ShapeletEventDetector(ParamsMixin):
             dens_neg=self.tie_density == "negative",
             max_subset_size=self.max_subset_size,
         )
-        params = _rules.search_params(params, self.get_params())
+        stamps = _supervision.fit_stamps(self.supervision, series_list, events, data)
+        params = _rules.search_params(params, self.get_params(), stamps)
         n_tasks = joblib_tasks()
         with numba_threads(self.n_jobs):
             bank = SeriesBank(data.series, sigma_min)
@@ -302,17 +311,8 @@ class ShapeletEventDetector(ParamsMixin):
             series_list = series_list.series
         refuse_ndarray_3d(series_list, "transform")
         series = [self._check_input(s, f"series {i}") for i, s in enumerate(series_list)]
-        out = np.empty((len(series), len(self.classes_)))
-        if not series:
-            return out
-        euclid = self.metric == "euclidean"
         with numba_threads(self.n_jobs):
-            bank = SeriesBank(series, self.sigma_min_)
-            for k, c in enumerate(self.classes_):
-                s = self.shapelets_[c]
-                q = np.ascontiguousarray(s.values.T[None])
-                out[:, k] = bank.bmd(q, np.array(s.dims, dtype=np.int64), euclid)[0]
-        return out
+            return _rules.transform(self, series)
 
     def predict(self, series_list: Sequence[np.ndarray]) -> list[frozenset[str]]:
         """Label set of each series: the classes whose BMD is below their ``delta``."""

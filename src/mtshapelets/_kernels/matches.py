@@ -145,3 +145,116 @@ def count_bank(
                         n = _count_excursions(acc[b], nw, scale, euclid, deltas[c0 + b], param)
                     out[c0 + b, e] = n
     return out
+
+
+@njit(**NJIT_FLAGS)
+def _profile_offsets(
+    acc: np.ndarray, nw: int, scale: float, euclid: bool, delta: float, rule: tuple[int, int]
+) -> np.ndarray:
+    """Offsets of the matches of the profile in ``acc[:nw]`` under ``rule = (RULE_*, param)``."""
+    kind, param = rule
+    prof = np.empty(nw)
+    for i in range(nw):
+        v = acc[i] / scale
+        if euclid:
+            v = np.sqrt(v)
+        prof[i] = v
+    if kind == RULE_EXCURSION:
+        return excursion_offsets(prof, delta, param)
+    out = np.empty(nw, dtype=np.int64)
+    n = 0
+    for i in range(nw):
+        if not prof[i] < delta:
+            prof[i] = delta
+    for i in range(1, nw - 1):
+        v = prof[i]
+        ok = True
+        for j in range(max(0, i - param), min(nw - 1, i + param) + 1):
+            if j != i and not v < prof[j]:
+                ok = False
+                break
+        if ok:
+            out[n] = i
+            n += 1
+    return out[:n]
+
+
+@njit(**NJIT_FLAGS)
+def matched_count(preds: np.ndarray, trues: np.ndarray, window: float) -> int:
+    """Count the true positives of Alg. 7 (``match_events``) for sorted unique indices.
+
+    Each true event claims its nearest prediction (the earlier on a tie) if
+    nearer than ``window``; a prediction claimed several times counts once.
+    """
+    n_p = preds.shape[0]
+    if n_p == 0:
+        return 0
+    claimed = np.zeros(n_p, dtype=np.bool_)
+    k = 0
+    for j in range(trues.shape[0]):
+        e = trues[j]
+        while k < n_p and preds[k] < e:
+            k += 1
+        # preds[k-1] < e <= preds[k]
+        best = k if k < n_p else k - 1
+        if k > 0 and e - preds[k - 1] <= abs(preds[best] - e):
+            best = k - 1
+        if abs(preds[best] - e) < window:
+            claimed[best] = True
+    return int(claimed.sum())
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
+def place_bank(
+    q: np.ndarray,
+    dims: np.ndarray,
+    data: np.ndarray,
+    stats: tuple[np.ndarray, np.ndarray],
+    bank: tuple[np.ndarray, np.ndarray],
+    deltas: np.ndarray,
+    rule: tuple[int, int, bool],
+    events: tuple[np.ndarray, np.ndarray],
+    n_groups: int,
+) -> np.ndarray:
+    """Count matches and matched true events ``(C, N, 2)`` of every candidate per series.
+
+    As :func:`count_bank`, and ``events = (ptr, idx)``: the CSR of the
+    sorted true event indices of each series.  ``out[c, e, 0]`` holds the
+    matches (events at ``offset + l // 2``), ``out[c, e, 1]`` how many of
+    them Alg. 7 pairs with a true event within ``l`` samples.
+    """
+    mean, inv = stats
+    offsets, lengths = bank
+    kind, param, euclid = rule
+    ev_ptr, ev_idx = events
+    n_cand = q.shape[0]
+    k = q.shape[1]
+    length = q.shape[2]
+    half = length // 2
+    scale = float(length * k)
+    n_series = offsets.shape[0]
+    out = np.zeros((n_cand, n_series, 2), dtype=np.int64)
+    n_windows = np.maximum(lengths - length + 1, 0).astype(np.float64)
+    ptr, items = balanced_groups(n_windows, max(1, min(n_groups, n_series)))
+    max_nw = max(1, int(n_windows.max())) if n_series > 0 else 1
+    for g in prange(ptr.shape[0] - 1):
+        z_buf = np.empty(k * length * max_nw)
+        acc_buf = np.empty(BLOCK * max_nw)
+        for t in range(ptr[g], ptr[g + 1]):
+            e = items[t]
+            nw = lengths[e] - length + 1
+            if nw <= 0:
+                continue
+            trues = ev_idx[ev_ptr[e] : ev_ptr[e + 1]]
+            z = z_buf[: k * length * nw].reshape((k, length, nw))
+            fill_windows(data, mean, inv, dims, offsets[e], nw, length, z)
+            acc = acc_buf[: BLOCK * nw].reshape((BLOCK, nw))
+            for c0 in range(0, n_cand, BLOCK):
+                _block_profiles(q, c0, z, nw, euclid, acc)
+                for b in range(BLOCK):
+                    found = _profile_offsets(
+                        acc[b], nw, scale, euclid, deltas[c0 + b], (kind, param)
+                    )
+                    out[c0 + b, e, 0] = found.shape[0]
+                    out[c0 + b, e, 1] = matched_count(found + half, trues, float(length))
+    return out

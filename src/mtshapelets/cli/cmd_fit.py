@@ -40,7 +40,14 @@ def _fit(args: argparse.Namespace, progress) -> int:
     if progress:
         progress(f"loaded {len(ds)} episodes, classes {', '.join(ds.classes)}")
     det = ShapeletEventDetector(**learning_params(args))
-    det.fit(ds.series, ds.labels, rate=ds.rate, dim_names=ds.dim_names, progress=progress)
+    det.fit(
+        ds.series,
+        ds.labels,
+        rate=ds.rate,
+        dim_names=ds.dim_names,
+        progress=progress,
+        events=ds.events,
+    )
     det.save(args.output)
     for c in det.classes_:
         s = det.shapelets_[c]

@@ -206,8 +206,10 @@ def _run_fold(
     test_ds = dataset.subset(test)
     det = factory(**params)
     t0 = time.perf_counter()
+    # the training folds' event times go to fit only where it learns from them
+    times = {"events": train_ds.events} if params.get("supervision") == "timestamps" else {}
     try:
-        det.fit(train_ds.series, train_ds.labels)
+        det.fit(train_ds.series, train_ds.labels, **times)
     except (MtsError, ValueError) as exc:
         raise _with_context(exc, where) from exc
     fit_seconds = time.perf_counter() - t0
