@@ -12,7 +12,7 @@ from mtshapelets._bank import SeriesBank
 from mtshapelets._kernels.matches import matched_count
 from mtshapelets._search import MatchRule
 from mtshapelets._supervision import Stamps, check_events, place_f1, place_matches
-from mtshapelets.detection import detect_shapelet
+from mtshapelets.detection import apply_cap, detect_shapelet
 from mtshapelets.errors import DataError
 from mtshapelets.evaluation import cross_validate
 from mtshapelets.evaluation.matching import match_events
@@ -158,7 +158,8 @@ def test_matched_count_matches_alg7_twin():
 @pytest.mark.twin
 @pytest.mark.parametrize("rule", ["excursion", "minima"])
 @pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
-def test_place_matches_twin(rule, metric):
+@pytest.mark.parametrize("cap", [0, 1, 2])
+def test_place_matches_twin(rule, metric, cap):
     """The kernel against detect_shapelet + match_events, episode by episode."""
     rng = np.random.default_rng(1)
     series = [rng.normal(0, 1, size=(int(rng.integers(5, 70)), 2)) for _ in range(9)]
@@ -172,10 +173,11 @@ def test_place_matches_twin(rule, metric):
     ]
     euclid = metric == "euclidean"
     kernel_rule = MatchRule(rule, 0.5, 0.5).kernel_rule(8, euclid)
-    found = place_matches(bank, shps, kernel_rule, stamps.csr["a"])
+    found = place_matches(bank, shps, kernel_rule, stamps.csr["a"], cap)
     for c, shp in enumerate(shps):
         for e, s in enumerate(series):
             got = detect_shapelet(shp, s, 0.3, metric, 0.5, rule=rule, merge_window=0.5)
+            got = apply_cap(got, cap or None)
             m = match_events([x.index for x in got], events[e]["a"].tolist(), shp.length)
             assert found[c, e].tolist() == [len(got), m.tp]
     f1 = place_f1(found, stamps.n_true("a"))

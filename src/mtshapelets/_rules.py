@@ -87,7 +87,7 @@ def search_params(
         gain_slack=float(params["gain_slack"]),
         pool_size=int(params["pool_size"]),
         match_rule=match_rule(params, rules_),
-        stamps=stamps,
+        stamps=None if stamps is None else dataclasses.replace(stamps, capped=rules_["count_cap"]),
     )
 
 
@@ -96,15 +96,20 @@ def fit_caps(
     label_sets: list[frozenset[str]],
     found: SearchResult,
     params: Mapping[str, Any],
+    stamps: Any = None,
 ) -> dict[str, int]:
     """Return per class the most matches of its shapelet in one training episode of the class.
 
     Empty without the count cap.  The counts of the count selection are
-    reused when the search made them.
+    reused when the search made them.  With ``stamps``
+    (``supervision="timestamps"``): the most labelled events of the class
+    in one training episode.
     """
     rules_ = rules(params)
     if not rules_["count_cap"]:
         return {}
+    if stamps is not None:
+        return {c: stamps.cap(c) for c in found.shapelets}
     rule = match_rule(params, rules_)
     euclid = params["metric"] == "euclidean"
     caps = {}

@@ -543,11 +543,12 @@ def _select_by_place(
     """Pick the near-tie of ``c`` whose matches best hit its labelled times, then tune ``delta``."""
     stamps, euclid = state.params.stamps, state.params.euclid
     events, n_true = stamps.csr[c], stamps.n_true(c)
+    cap = stamps.cap(c) if stamps.capped else 0
     score = np.empty(len(entries))
     for (_, length), rows in groups.items():
         rule = state.params.match_rule.kernel_rule(length, euclid)
         found = _supervision.place_matches(
-            state.bank, [entries[k].shapelet for k in rows], rule, events
+            state.bank, [entries[k].shapelet for k in rows], rule, events, cap
         )
         score[rows] = _supervision.place_f1(found, n_true)
     order = sorted(
@@ -559,7 +560,7 @@ def _select_by_place(
     prov["near_ties"] = len(entries)
     shp = Shapelet(shp.label, shp.values, shp.dims, shp.delta, shp.info_gain, shp.density, prov)
     rule = state.params.match_rule.kernel_rule(shp.length, euclid)
-    return _supervision.tune_delta(state.bank, shp, rule, events, n_true)
+    return _supervision.tune_delta(state.bank, shp, rule, events, n_true, cap)
 
 
 def _trim_pool(state: SearchState, c: str) -> list[_Entry]:

@@ -126,6 +126,12 @@ class Stamps:
     csr: dict[str, tuple[np.ndarray, np.ndarray]]
     #: keep the extrema candidates beside those at the labelled times
     extrema: bool = True
+    #: the count cap is on: at most the most labelled events of a training episode
+    capped: bool = False
+
+    def cap(self, c: str) -> int:
+        """Return the most labelled events of ``c`` in one training episode (at least 1)."""
+        return max(1, int(self.n_true(c).max(initial=0)))
 
     @classmethod
     def build(cls, events: list[dict[str, np.ndarray]], classes: Iterable[str]) -> Stamps:
@@ -197,12 +203,14 @@ def place_matches(
     shapelets: list[Shapelet],
     rule: tuple[int, int, bool],
     events: tuple[np.ndarray, np.ndarray],
+    cap: int = 0,
 ) -> np.ndarray:
     """Return the matches and matched labelled events ``(len(shapelets), N, 2)`` per series.
 
     The shapelets share dims and length; ``rule`` is
     ``MatchRule.kernel_rule(length, euclid)``; ``events`` the CSR of the
-    labelled times of their class.  Values are z-normalised again as
+    labelled times of their class; ``cap > 0``: at most ``cap`` matches per
+    series, the smallest distances.  Values are z-normalised again as
     detection does, so the matches are the events detection finds.
     """
     first = shapelets[0]
@@ -220,6 +228,7 @@ def place_matches(
         deltas,
         (int(kind), int(param), bool(euclid)),
         events,
+        int(cap),
         numba.get_num_threads(),
     )
     return out[: len(shapelets)]
@@ -247,6 +256,7 @@ def tune_delta(
     rule: tuple[int, int, bool],
     events: tuple[np.ndarray, np.ndarray],
     n_true: np.ndarray,
+    cap: int = 0,
 ) -> tuple[Shapelet, np.ndarray, float]:
     """Re-choose ``shp.delta`` among :data:`DELTA_SCALES` times it by place F1 (first on ties).
 
@@ -257,7 +267,7 @@ def tune_delta(
         Shapelet(shp.label, shp.values, shp.dims, shp.delta * f, shp.info_gain, shp.density)
         for f in DELTA_SCALES
     ]
-    found = place_matches(bank, trial, rule, events)
+    found = place_matches(bank, trial, rule, events, cap)
     f1 = place_f1(found, n_true)
     k = int(np.argmax(f1))
     prov = dict(shp.provenance)

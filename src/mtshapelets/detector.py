@@ -254,7 +254,7 @@ class ShapeletEventDetector(ParamsMixin):
         with numba_threads(self.n_jobs):
             bank = SeriesBank(data.series, sigma_min)
             found = search_tasks(bank, data.label_sets, data.classes, params, n_tasks, progress)
-            caps = _rules.fit_caps(bank, data.label_sets, found, self.get_params())
+            caps = _rules.fit_caps(bank, data.label_sets, found, self.get_params(), stamps)
         if not found.shapelets:
             raise DataError(
                 "no class could be learned: every episode with a label is shorter than "

@@ -149,10 +149,10 @@ def count_bank(
 
 @njit(**NJIT_FLAGS)
 def _profile_offsets(
-    acc: np.ndarray, nw: int, scale: float, euclid: bool, delta: float, rule: tuple[int, int]
+    acc: np.ndarray, nw: int, scale: float, euclid: bool, delta: float, rule: tuple[int, int, int]
 ) -> np.ndarray:
-    """Offsets of the matches of the profile in ``acc[:nw]`` under ``rule = (RULE_*, param)``."""
-    kind, param = rule
+    """Offsets of the matches of the profile in ``acc[:nw]``, ``rule = (RULE_*, param, cap)``."""
+    kind, param, cap = rule
     prof = np.empty(nw)
     for i in range(nw):
         v = acc[i] / scale
@@ -160,7 +160,7 @@ def _profile_offsets(
             v = np.sqrt(v)
         prof[i] = v
     if kind == RULE_EXCURSION:
-        return excursion_offsets(prof, delta, param)
+        return _capped(excursion_offsets(prof, delta, param), prof, cap)
     out = np.empty(nw, dtype=np.int64)
     n = 0
     for i in range(nw):
@@ -176,7 +176,17 @@ def _profile_offsets(
         if ok:
             out[n] = i
             n += 1
-    return out[:n]
+    return _capped(out[:n], prof, cap)
+
+
+@njit(**NJIT_FLAGS)
+def _capped(found: np.ndarray, prof: np.ndarray, cap: int) -> np.ndarray:
+    """Keep the ``cap`` matches of smallest distance (earlier on ties); ``cap <= 0``: all."""
+    if cap <= 0 or found.shape[0] <= cap:
+        return found
+    d = prof[found]
+    keep = np.sort(np.argsort(d, kind="mergesort")[:cap])
+    return found[keep]
 
 
 @njit(**NJIT_FLAGS)
@@ -214,12 +224,14 @@ def place_bank(
     deltas: np.ndarray,
     rule: tuple[int, int, bool],
     events: tuple[np.ndarray, np.ndarray],
+    cap: int,
     n_groups: int,
 ) -> np.ndarray:
     """Count matches and matched true events ``(C, N, 2)`` of every candidate per series.
 
     As :func:`count_bank`, and ``events = (ptr, idx)``: the CSR of the
-    sorted true event indices of each series.  ``out[c, e, 0]`` holds the
+    sorted true event indices of each series; ``cap > 0`` keeps the ``cap``
+    matches of smallest distance per series (``detection.apply_cap``).  ``out[c, e, 0]`` holds the
     matches (events at ``offset + l // 2``), ``out[c, e, 1]`` how many of
     them Alg. 7 pairs with a true event within ``l`` samples.
     """
@@ -253,7 +265,7 @@ def place_bank(
                 _block_profiles(q, c0, z, nw, euclid, acc)
                 for b in range(BLOCK):
                     found = _profile_offsets(
-                        acc[b], nw, scale, euclid, deltas[c0 + b], (kind, param)
+                        acc[b], nw, scale, euclid, deltas[c0 + b], (kind, param, cap)
                     )
                     out[c0 + b, e, 0] = found.shape[0]
                     out[c0 + b, e, 1] = matched_count(found + half, trues, float(length))
