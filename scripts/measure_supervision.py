@@ -18,6 +18,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -25,16 +26,30 @@ from pathlib import Path
 
 import numpy as np
 
+from mtshapelets import _supervision
 from mtshapelets.evaluation import cross_validate
 from mtshapelets.simulation import simulate_wiping
 
-SUPERVISION = ("presence", "timestamps")
+#: what is measured: the two supervisions, and ``timestamps-only``: time-stamp
+#: supervision with the candidates at the labelled times alone (no extrema ones)
+SUPERVISION = ("presence", "timestamps", "timestamps-only")
 
 
 def _run(scenario: str, seed: int, supervision: str) -> dict:
     ds = simulate_wiping(460, seed=seed, scenario=scenario)
     t0 = time.perf_counter()
-    cv = cross_validate(ds, {"supervision": supervision}, folds=10, seed=0)
+    build = _supervision.Stamps.build
+    if supervision == "timestamps-only":
+
+        def only(cls, events, classes):
+            return dataclasses.replace(build(events, classes), extrema=False)
+
+        _supervision.Stamps.build = classmethod(only)  # type: ignore[method-assign]
+    try:
+        sup = supervision.removesuffix("-only")
+        cv = cross_validate(ds, {"supervision": sup}, folds=10, seed=0)
+    finally:
+        _supervision.Stamps.build = build  # type: ignore[method-assign]
     avg = cv.average
     classes = {c: [m.precision, m.recall] for c, m in cv.classes.items()}
     worst = min(min(v for v in pr if v is not None) for pr in classes.values())
@@ -78,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", nargs="+", default=["hard"])
     ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
-    ap.add_argument("--supervision", nargs="+", default=list(SUPERVISION))
+    ap.add_argument("--supervision", nargs="+", default=list(SUPERVISION), choices=SUPERVISION)
     ap.add_argument("--out", type=Path)
     ap.add_argument("--table", type=Path)
     args = ap.parse_args(argv)

@@ -163,7 +163,16 @@ def model_dict(tmp_path_factory):
     return json.loads(path.read_text(encoding="utf-8"))
 
 
-def test_formats_documents_every_model_key(model_dict):
+@pytest.fixture(scope="module")
+def stamped_provenance():
+    """Provenance of a shapelet learned with supervision="timestamps" (its own keys)."""
+    series, labels, events = toy_dataset(seed=3, n=24)
+    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=8, supervision="timestamps")
+    det.fit(series, labels, events=events)
+    return next(iter(det.to_dict()["classes"].values()))["provenance"]
+
+
+def test_formats_documents_every_model_key(model_dict, stamped_provenance):
     c = next(iter(model_dict["classes"].values()))
     parts = {
         "top": model_dict,
@@ -171,7 +180,7 @@ def test_formats_documents_every_model_key(model_dict):
         "params": {p.key: None for p in PARAMS},
         "training": model_dict["training"],
         "class": c,
-        "provenance": c["provenance"],
+        "provenance": {**c["provenance"], **stamped_provenance},
     }
     for marker, obj in parts.items():
         assert set(_documented_keys(marker)) == set(obj), f"formats.md, model-keys: {marker}"

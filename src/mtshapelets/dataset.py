@@ -55,8 +55,8 @@ class Episode:
         The event classes that occurred at least once (may be empty).  Labels
         named in ``events`` are added automatically.
     events : mapping of str to list of int, optional
-        For each label, the sample indices of its occurrences.  Used only for
-        evaluation, never for learning.
+        For each label, the sample indices of its occurrences.  Used for
+        evaluation; learning reads them only with ``supervision="timestamps"``.
     times : array_like of shape (n,), optional
         Time stamps in seconds.  ``None`` means ``arange(n) / rate``.
     name : str, optional
