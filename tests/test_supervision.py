@@ -12,10 +12,12 @@ from mtshapelets._bank import SeriesBank
 from mtshapelets._kernels.matches import matched_count
 from mtshapelets._search import MatchRule
 from mtshapelets._supervision import Stamps, check_events, place_f1, place_matches
+from mtshapelets.cli import main
 from mtshapelets.detection import apply_cap, detect_shapelet
 from mtshapelets.errors import DataError
 from mtshapelets.evaluation import cross_validate
 from mtshapelets.evaluation.matching import match_events
+from mtshapelets.io import save_db_csv
 from mtshapelets.model_io import model_from_dict
 from mtshapelets.shapelet import Shapelet
 
@@ -89,9 +91,7 @@ def test_presence_ignores_events_and_model_json_keys():
     assert d["params"]["supervision"] == "timestamps"
     back = model_from_dict(json.loads(json.dumps(d)), ShapeletEventDetector)
     assert back.supervision == "timestamps"
-    assert [e.index for e in back.detect(ds.series[0])] == [
-        e.index for e in c.detect(ds.series[0])
-    ]
+    assert [e.index for e in back.detect(ds.series[0])] == [e.index for e in c.detect(ds.series[0])]
 
 
 def test_cross_validate_passes_training_times():
@@ -126,9 +126,7 @@ def test_bad_events_get_one_line(events, message):
 
 def test_timestamps_without_any_events():
     with pytest.raises(DataError, match="needs event times"):
-        ShapeletEventDetector(**PARAMS, supervision="timestamps").fit(
-            [np.zeros((50, 1))], [{"a"}]
-        )
+        ShapeletEventDetector(**PARAMS, supervision="timestamps").fit([np.zeros((50, 1))], [{"a"}])
 
 
 def test_bad_supervision_value():
@@ -182,3 +180,58 @@ def test_place_matches_twin(rule, metric, cap):
             assert found[c, e].tolist() == [len(got), m.tp]
     f1 = place_f1(found, stamps.n_true("a"))
     assert f1.shape == (len(shps),) and ((f1 >= 0) & (f1 <= 1)).all()
+
+
+# ------------------------------------------------------------ command line
+
+
+def _one_line_error(capsys, rc):
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc != 0 and len(err) == 1, err
+    assert "Traceback" not in err[0]
+    return err[0]
+
+
+def test_cli_fit_and_evaluate_with_timestamps(tmp_path, capsys):
+    path = tmp_path / "toy.csv"
+    save_db_csv(toy(n=18), path)
+    out = tmp_path / "model.json"
+    small = ["--sl-max", "12", "--n-lengths", "1", "--w-ext", "5", "--sigma-min", "0.1"]
+    assert (
+        main(["fit", str(path), "-o", str(out), "-q", *small, "--supervision", "timestamps"]) == 0
+    )
+    model = json.loads(out.read_text())
+    assert model["params"]["supervision"] == "timestamps"
+    assert model["classes"]["a"]["provenance"]["selection"] == "place"
+    rc = main(["evaluate", str(path), "--folds", "3", "-q", *small, "--supervision", "timestamps"])
+    assert rc == 0
+    assert "supervision=timestamps" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exc:
+        main(["fit", str(path), "-o", str(out), "--supervision", "times"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exc.value.code != 0 and "unknown supervision 'times'" in err[-1]
+
+
+def test_cli_labelled_class_without_times(tmp_path, capsys):
+    path = tmp_path / "bad.csv"
+    x = "[" + ", ".join("0.0" for _ in range(60)) + "]"
+    noisy = "[" + ", ".join(f"{v:.3f}" for v in np.sin(np.arange(60))) + "]"
+    rows = [f"{x};{noisy};{x};{x};['a'];[[]]", f"{x};{x};{x};{x};[];[]"]
+    path.write_text("t;x;y;z;label;time_stamps\n" + "\n".join(rows) + "\n")
+    rc = main(
+        [
+            "fit",
+            str(path),
+            "-o",
+            str(tmp_path / "m.json"),
+            "--sl-max",
+            "8",
+            "--sigma-min",
+            "0.1",
+            "--supervision",
+            "timestamps",
+            "-q",
+        ]
+    )
+    line = _one_line_error(capsys, rc)
+    assert "events of episode 0: class 'a' is labelled but has no event times" in line
