@@ -30,23 +30,23 @@ from mtshapelets import _supervision
 from mtshapelets.evaluation import cross_validate
 from mtshapelets.simulation import simulate_wiping
 
-#: what is measured: the two supervisions, and ``timestamps-only``: time-stamp
-#: supervision with the candidates at the labelled times alone (no extrema ones)
-SUPERVISION = ("presence", "timestamps", "timestamps-only")
+#: what is measured: the two supervisions, and ``timestamps+extrema``: time-stamp
+#: supervision with the extrema candidates kept beside those at the labelled times
+SUPERVISION = ("presence", "timestamps", "timestamps+extrema")
 
 
 def _run(scenario: str, seed: int, supervision: str) -> dict:
     ds = simulate_wiping(460, seed=seed, scenario=scenario)
     t0 = time.perf_counter()
     build = _supervision.Stamps.build
-    if supervision == "timestamps-only":
+    if supervision == "timestamps+extrema":
 
-        def only(cls, events, classes):
-            return dataclasses.replace(build(events, classes), extrema=False)
+        def both(cls, events, classes):
+            return dataclasses.replace(build(events, classes), extrema=True)
 
-        _supervision.Stamps.build = classmethod(only)  # type: ignore[method-assign]
+        _supervision.Stamps.build = classmethod(both)  # type: ignore[method-assign]
     try:
-        sup = supervision.removesuffix("-only")
+        sup = supervision.removesuffix("+extrema")
         cv = cross_validate(ds, {"supervision": sup}, folds=10, seed=0)
     finally:
         _supervision.Stamps.build = build  # type: ignore[method-assign]

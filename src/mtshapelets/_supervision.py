@@ -7,8 +7,8 @@ each training episode, the sample indices of its events (db.csv
 * **candidates at the labelled times**: for an event of class ``c`` at
   sample ``t`` and candidate length ``l``, the windows whose centre
   ``start + l // 2`` lies within ``l // 4`` samples of ``t``, every
-  ``max(1, l // 8)`` samples (:func:`stamp_offsets`), are candidates of
-  ``c``, on top of the extrema candidates of Alg. 5; clustering (Alg. 6)
+  ``max(1, l // 8)`` samples (:func:`stamp_offsets`), are the candidates of
+  ``c``, instead of the extrema candidates of Alg. 5; clustering (Alg. 6)
   and information gain (Alg. 2-3) treat them like any other candidate;
 * **matches scored by place**: among the near-ties of information gain
   (``gain_slack``, ``pool_size``) the candidate whose matches in the
@@ -125,7 +125,8 @@ class Stamps:
 
     csr: dict[str, tuple[np.ndarray, np.ndarray]]
     #: keep the extrema candidates beside those at the labelled times
-    extrema: bool = True
+    #: (measured worse: ``docs/decisions/timestamp-supervision.md``)
+    extrema: bool = False
     #: the count cap is on: at most the most labelled events of a training episode
     capped: bool = False
 
@@ -281,10 +282,10 @@ def tune_delta(
 def add_stamp_candidates(
     cs: CandidateSet, stamps: Stamps, c: str, positives: np.ndarray, lengths: np.ndarray
 ) -> CandidateSet:
-    """Return ``cs`` with the candidates of ``c`` at its labelled times (:func:`stamp_starts`).
+    """Return the candidates of ``c`` at its labelled times (:func:`stamp_starts`).
 
-    With ``stamps.extrema`` false the extrema candidates are dropped and only
-    those at the labelled times stay.
+    The extrema candidates ``cs`` are dropped, unless ``stamps.extrema``
+    keeps them beside the new ones.
     """
     eps, starts = stamp_starts(stamps, c, positives, lengths, cs.length)
     if stamps.extrema:

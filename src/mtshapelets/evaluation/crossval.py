@@ -4,8 +4,8 @@ Every fold builds a fresh detector from the same parameters, fits it on the
 training episodes only (so an estimated ``sigma_min`` never sees the test
 data; with ``supervision="timestamps"`` ``fit`` also gets the training
 episodes' event times), times the fit, and scores detection on the test
-episodes as always.  The counts of all folds are summed per class before precision and recall are taken, as
-in Eq. 8-9 over the whole data set.
+episodes as always.  The counts of all folds are summed per class before
+precision and recall are taken, as in Eq. 8-9 over the whole data set.
 """
 
 from __future__ import annotations
