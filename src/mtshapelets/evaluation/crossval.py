@@ -2,9 +2,10 @@
 
 Every fold builds a fresh detector from the same parameters, fits it on the
 training episodes only (so an estimated ``sigma_min`` never sees the test
-data), times the fit, and scores detection on the test episodes.  The counts
-of all folds are summed per class before precision and recall are taken, as
-in Eq. 8-9 over the whole data set.
+data; with ``supervision="timestamps"`` ``fit`` also gets the training
+episodes' event times), times the fit, and scores detection on the test
+episodes as always.  The counts of all folds are summed per class before
+precision and recall are taken, as in Eq. 8-9 over the whole data set.
 """
 
 from __future__ import annotations
@@ -216,11 +217,13 @@ def _run_fold(
     det = factory(**params)
     used = det.get_params() if hasattr(det, "get_params") else dict(params)
     t0 = time.perf_counter()
+    # the training folds' event times go to fit only where it learns from them
+    times = {"events": train_ds.events} if params.get("supervision") == "timestamps" else {}
     try:
         if needs_dataset(used):  # tuning scores by event times; seconds need the rate
             det.fit(train_ds)
         else:
-            det.fit(train_ds.series, train_ds.labels)
+            det.fit(train_ds.series, train_ds.labels, **times)
     except (MtsError, ValueError) as exc:
         raise _with_context(exc, where) from exc
     fit_seconds = time.perf_counter() - t0
