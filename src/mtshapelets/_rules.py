@@ -179,3 +179,23 @@ def transform(det: Any, series: list[np.ndarray]) -> np.ndarray:
         q = np.ascontiguousarray(s.values.T[None])
         out[:, k] = bank.bmd(q, np.array(s.dims, dtype=np.int64), euclid)[0]
     return out
+
+
+def set_fitted(
+    det: Any, found: Any, data: Any, sigma_min: float, lengths: tuple[int, ...], caps: dict
+) -> None:
+    """Store a search's result (``found``) on the estimator as its learned attributes."""
+    det.classes_ = tuple(found.shapelets)
+    det.unlearned_classes_ = found.missing
+    det.shapelets_ = dict(found.shapelets)
+    det.sigma_min_ = sigma_min
+    det.n_dims_ = int(data.n_dims)
+    det.rate_ = data.rate
+    det.dim_names_ = data.dim_names
+    det.lengths_ = lengths
+    det.n_candidates_ = found.n_candidates
+    det.n_windows_ = found.n_windows
+    det.n_train_ = len(data.series)
+    det.class_counts_ = found.class_counts
+    det.tuned_params_ = det.tune_scores_ = None
+    det.count_caps_ = caps

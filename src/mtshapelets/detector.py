@@ -207,9 +207,6 @@ class ShapeletEventDetector(ParamsMixin):
         self._validate_params()
         return _rules.rules(self.get_params())
 
-    def _check_fitted(self) -> None:
-        check_is_fitted(self, "shapelets_")
-
     # -------------------------------------------------------------------- fit
     def fit(
         self,
@@ -278,20 +275,7 @@ class ShapeletEventDetector(ParamsMixin):
                 "no class could be learned: every episode with a label is shorter than "
                 f"the shortest candidate length {lengths[0]}"
             )
-        self.classes_ = tuple(found.shapelets)
-        self.unlearned_classes_ = found.missing
-        self.shapelets_ = dict(found.shapelets)
-        self.sigma_min_ = float(sigma_min)
-        self.n_dims_ = int(data.n_dims)
-        self.rate_ = data.rate
-        self.dim_names_ = data.dim_names
-        self.lengths_ = lengths
-        self.n_candidates_ = found.n_candidates
-        self.n_windows_ = found.n_windows
-        self.n_train_ = len(data.series)
-        self.class_counts_ = found.class_counts
-        self.tuned_params_ = self.tune_scores_ = None
-        self.count_caps_ = caps
+        _rules.set_fitted(self, found, data, float(sigma_min), lengths, caps)
         self.fit_seconds_ = time.perf_counter() - t0
         return self
 
@@ -315,7 +299,7 @@ class ShapeletEventDetector(ParamsMixin):
         -------
         list of Event
         """
-        self._check_fitted()
+        check_is_fitted(self, "shapelets_")
         refuse_ndarray_3d(series, "detect")
         return _rules.detect_events(self, self._check_input(series))
 
@@ -325,7 +309,7 @@ class ShapeletEventDetector(ParamsMixin):
         Columns follow :attr:`classes_`.  A series shorter than a shapelet
         gets ``+inf`` in that column.
         """
-        self._check_fitted()
+        check_is_fitted(self, "shapelets_")
         if isinstance(series_list, Dataset):
             series_list = series_list.series
         refuse_ndarray_3d(series_list, "transform")
@@ -345,18 +329,18 @@ class ShapeletEventDetector(ParamsMixin):
 
     def stream(self):
         """Return a :class:`~mtshapelets.StreamingDetector` running this model (cap: causal)."""
-        self._check_fitted()
+        check_is_fitted(self, "shapelets_")
         return _rules.streaming_detector(self)
 
     # ------------------------------------------------------------ persistence
     def to_dict(self) -> dict[str, Any]:
         """Return the fitted model as a JSON-ready dict (see :mod:`mtshapelets.model_io`)."""
-        self._check_fitted()
+        check_is_fitted(self, "shapelets_")
         return model_io.model_to_dict(self)
 
     def save(self, path: str | PathLike[str]) -> None:
         """Write the fitted model as one JSON file (atomically)."""
-        self._check_fitted()
+        check_is_fitted(self, "shapelets_")
         model_io.save_model(self, path)
 
     @classmethod
