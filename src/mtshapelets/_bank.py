@@ -54,8 +54,27 @@ def check_metric(metric: str) -> bool:
     return metric == "euclidean"
 
 
-def check_sigma_min(sigma_min: object) -> float:
-    """Validate ``sigma_min`` (a finite number >= 0)."""
+#: a z-normalisation floor: one number (Eq. 2) or one number per channel
+SigmaMin = float | tuple[float, ...]
+
+
+def check_sigma_min(sigma_min: object, n_dims: int | None = None) -> SigmaMin:
+    """Validate ``sigma_min``: a finite number >= 0, or one finite number > 0 per channel.
+
+    A sequence comes back as a tuple of floats; with ``n_dims`` its length
+    must be ``n_dims``.
+
+    Examples
+    --------
+    >>> check_sigma_min(0.3), check_sigma_min([0.3, 0.02])
+    (0.3, (0.3, 0.02))
+    >>> check_sigma_min([0.3, 0.02], n_dims=3)
+    Traceback (most recent call last):
+    ...
+    ValueError: sigma_min has 2 values (one per channel) but the data have D=3 channels
+    """
+    if isinstance(sigma_min, list | tuple | np.ndarray):
+        return _check_per_channel(sigma_min, n_dims)
     try:
         value = float(sigma_min)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -65,13 +84,90 @@ def check_sigma_min(sigma_min: object) -> float:
     return value
 
 
-class SeriesBank:
-    """Series concatenated as ``(D, total)`` with per-length window statistics."""
+def _check_per_channel(sigma_min: object, n_dims: int | None) -> tuple[float, ...]:
+    arr = np.asarray(sigma_min, dtype=object)
+    if arr.ndim != 1 or arr.shape[0] == 0:
+        raise ValueError(
+            f"sigma_min per channel must be a flat non-empty sequence of numbers, got {sigma_min!r}"
+        )
+    values = []
+    for v in arr:
+        if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+            raise ValueError(f"sigma_min per channel must hold numbers, got {v!r}")
+        f = float(v)
+        if not (np.isfinite(f) and f > 0):
+            raise ValueError(f"sigma_min per channel must be finite numbers > 0, got {v!r}")
+        values.append(f)
+    if n_dims is not None and len(values) != n_dims:
+        raise ValueError(
+            f"sigma_min has {len(values)} values (one per channel) but the data have "
+            f"D={n_dims} channels"
+        )
+    return tuple(values)
 
-    def __init__(self, series: Sequence[np.ndarray], sigma_min: float) -> None:
+
+def kernel_floor(sigma_min: SigmaMin) -> tuple[float, np.ndarray | None]:
+    """Return the scalar floor the kernels run with and the channel scale applied before them.
+
+    A scalar ``sigma_min`` is Eq. 2 as it stands: ``(sigma_min, None)``.  One
+    floor ``s_d`` per channel normalises a window of channel ``d`` as
+    ``(x - mean) / max(std, s_d)``, which equals Eq. 2 with floor 1 on the
+    channel divided by ``s_d``: ``(1.0, 1 / s)``, and every series is
+    multiplied by ``1 / s`` before it reaches a kernel (:func:`scale_series`).
+
+    Examples
+    --------
+    >>> kernel_floor(0.3)
+    (0.3, None)
+    >>> kernel_floor((0.5, 0.25))
+    (1.0, array([2., 4.]))
+    """
+    if isinstance(sigma_min, tuple):
+        return 1.0, 1.0 / np.asarray(sigma_min, dtype=np.float64)
+    return float(sigma_min), None
+
+
+def scale_series(series: np.ndarray, scale: np.ndarray | None) -> np.ndarray:
+    """``series`` (n, D) with channel ``d`` multiplied by ``scale[d]`` (unchanged for None)."""
+    if scale is None:
+        return series
+    return kernel_array(np.asarray(series, dtype=np.float64) * scale)
+
+
+def sigma_text(sigma_min: SigmaMin) -> str:
+    """``sigma_min`` for a message: ``0.3`` or ``0.3,0.02`` (4 significant digits).
+
+    Examples
+    --------
+    >>> sigma_text(0.33333), sigma_text((0.3, 0.0212345))
+    ('0.3333', '0.3,0.02123')
+    """
+    if isinstance(sigma_min, tuple):
+        return ",".join(f"{v:.4g}" for v in sigma_min)
+    return f"{float(sigma_min):.4g}"
+
+
+def sigma_json(sigma_min: SigmaMin) -> float | list[float]:
+    """``sigma_min`` as JSON: a number, or a list of one number per channel."""
+    if isinstance(sigma_min, tuple):
+        return [float(v) for v in sigma_min]
+    return float(sigma_min)
+
+
+class SeriesBank:
+    """Series concatenated as ``(D, total)`` with per-length window statistics.
+
+    With one ``sigma_min`` per channel, the stored data are the series with
+    channel ``d`` divided by ``sigma_min[d]`` and :attr:`sigma_min` is 1 (see
+    :func:`kernel_floor`): z-normalised windows, BMDs and profiles are those
+    of the per-channel floor; raw values read from :attr:`data` are rescaled.
+    """
+
+    def __init__(self, series: Sequence[np.ndarray], sigma_min: SigmaMin) -> None:
         if len(series) == 0:
             raise ValueError("no series given")
         d = series[0].shape[1]
+        floor, scale = kernel_floor(check_sigma_min(sigma_min, d))
         self.lengths = np.array([s.shape[0] for s in series], dtype=np.int64)
         self.offsets = np.zeros(len(series), dtype=np.int64)
         if len(series) > 1:
@@ -79,8 +175,11 @@ class SeriesBank:
         self.data = np.empty((d, int(self.lengths.sum())))
         for o, s in zip(self.offsets, series, strict=True):
             self.data[:, o : o + s.shape[0]] = s.T
+        if scale is not None:
+            # one floor per channel: Eq. 2 with floor 1 on the rescaled channels
+            self.data *= scale[:, None]
         self.n_dims = d
-        self.sigma_min = float(sigma_min)
+        self.sigma_min = floor
         self._stats: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._root: SeriesBank = self
 

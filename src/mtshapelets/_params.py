@@ -32,6 +32,7 @@ __all__ = [
     "Domain",
     "FloatRange",
     "IntRange",
+    "NoiseFloor",
     "NonZeroInt",
     "Optional",
     "Param",
@@ -219,6 +220,60 @@ class Optional(Domain):
 
 
 @dataclass(frozen=True)
+class NoiseFloor(Domain):
+    """``sigma_min``: a number ``> 0``, one number ``> 0`` per channel, or an estimate's name.
+
+    On the command line a per-channel floor is comma-separated.  The length
+    of a sequence is checked against the data (``fit``) or the model's
+    ``n_dims`` (loading), not here.
+
+    Examples
+    --------
+    >>> NoiseFloor(("per-channel",)).parse("0.3,0.3,0.02")
+    (0.3, 0.3, 0.02)
+    >>> NoiseFloor().check("sigma_min", [0.3, 0])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: sigma_min must be a finite number > 0 or a sequence ... got [0.3, 0]
+    """
+
+    estimates: tuple[str, ...] = ()
+
+    @staticmethod
+    def _ok(value: object) -> bool:
+        return _is_real(value) and math.isfinite(float(value)) and float(value) > 0  # type: ignore[arg-type]
+
+    def check(self, name: str, value: object) -> None:
+        if isinstance(value, str) and value in self.estimates:
+            return
+        if _is_real(value) and self._ok(value):
+            return
+        seq = value.tolist() if hasattr(value, "tolist") and not _is_real(value) else value
+        if isinstance(seq, list | tuple) and seq and all(self._ok(v) for v in seq):
+            return
+        names = "".join(f" or {e!r}" for e in self.estimates)
+        raise ValueError(
+            f"{name} must be a finite number > 0 or a sequence of them (one per channel)"
+            f"{names}, got {value!r}"
+        )
+
+    def parse(self, text: str) -> float | tuple[float, ...] | str:
+        if text in self.estimates:
+            return text
+        names = "".join(f" or {e}" for e in self.estimates)
+        what = f"a positive number, one per channel separated by commas{names}"
+        parts = text.split(",")
+        values = tuple(_parse(float, p, self._ok, what) if p else None for p in parts)
+        if any(v is None for v in values):
+            raise ValueError(f"expected {what}, got {text!r}")
+        return values[0] if len(values) == 1 else values  # type: ignore[return-value]
+
+    def describe(self) -> str:
+        names = "".join(f', `"{e}"`' for e in self.estimates)
+        return f"number > 0, list of numbers > 0 (one per channel){names}"
+
+
+@dataclass(frozen=True)
 class Param:
     """One hyperparameter.
 
@@ -299,9 +354,11 @@ PARAMS: tuple[Param, ...] = (
     ),
     Param(
         "sigma_min",
-        Optional(FloatRange(0.0, strict=True)),
+        Optional(NoiseFloor(("per-channel",))),
         None,
-        "z-normalisation noise floor sigma_min (Eq. 2); null: estimated in fit",
+        "z-normalisation noise floor sigma_min (Eq. 2): one value, or one per channel "
+        "(floor (x-mean)/max(std, s_d)); null: estimated in fit from the episodes without "
+        "events; per-channel: one robust estimate per channel",
         "--sigma-min",
         "S",
         default_text="default: estimated from the training episodes without events",

@@ -19,8 +19,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
-from mtshapelets._bank import SeriesBank
+from mtshapelets._bank import SeriesBank, SigmaMin, check_sigma_min
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import threshold as _kt
 from mtshapelets._kernels import windows as _kw
@@ -29,12 +30,14 @@ from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Shapelet
 
 __all__ = [
+    "PER_CHANNEL",
     "SearchParams",
     "SearchResult",
     "SearchState",
     "candidate_lengths",
     "dimension_subsets",
     "merge_results",
+    "per_channel_estimate",
     "probe_stages",
     "resolve_sigma_min",
     "search",
@@ -145,13 +148,24 @@ def probe_stages(n: int) -> list[np.ndarray]:
     return [s for s in out if s.shape[0] > 0]
 
 
+#: ``sigma_min`` value that asks for one robust estimate per channel
+PER_CHANNEL = "per-channel"
+
+
 def resolve_sigma_min(
-    sigma_min: float | None, series: list[np.ndarray], label_sets: list[frozenset[str]], length: int
-) -> float:
+    sigma_min: SigmaMin | str | None,
+    series: list[np.ndarray],
+    label_sets: list[frozenset[str]],
+    length: int,
+) -> SigmaMin:
     """``sigma_min`` as given, or estimated from the episodes with an empty label set.
 
-    The estimate is the largest std of any window of ``length`` samples in
-    the training episodes whose label set is empty (free-space recordings).
+    ``None``: the largest std of any window of ``length`` samples, in any
+    dimension, in the training episodes whose label set is empty
+    (free-space recordings).  ``"per-channel"``: one floor per channel, the
+    median over those episodes of the largest window std of that channel
+    in the episode (:func:`per_channel_estimate`), so that a minority of
+    unlabelled episodes that are not free space does not move it.
 
     Examples
     --------
@@ -159,28 +173,76 @@ def resolve_sigma_min(
     >>> flat = np.zeros((20, 1)); flat[::2] = 1.0
     >>> resolve_sigma_min(None, [flat], [frozenset()], 4)
     0.5
+    >>> resolve_sigma_min("per-channel", [flat], [frozenset()], 4)
+    (0.5,)
     """
-    if sigma_min is not None:
-        return float(sigma_min)
+    if sigma_min is not None and not isinstance(sigma_min, str):
+        return check_sigma_min(sigma_min, series[0].shape[1])
     empty = [s for s, lab in zip(series, label_sets, strict=True) if not lab]
+    what = f"sigma_min={sigma_min!r}"
     if not empty:
         raise DataError(
-            "sigma_min=None needs training episodes with an empty label set (free-space "
+            f"{what} needs training episodes with an empty label set (free-space "
             "recordings) to estimate it from; there are none: pass sigma_min explicitly"
         )
+    if sigma_min == PER_CHANNEL:
+        return per_channel_estimate(empty, length)
     bank = SeriesBank(empty, 0.0)
     value = _ks.max_window_std(bank.data, bank.offsets, bank.lengths, length)
     if value < 0:
         raise DataError(
-            f"sigma_min=None: every episode with an empty label set is shorter than "
+            f"{what}: every episode with an empty label set is shorter than "
             f"{length} samples, so no window std can be measured; pass sigma_min explicitly"
         )
     if value == 0:
         raise DataError(
-            f"sigma_min=None: every window of {length} samples in the episodes with an empty "
+            f"{what}: every window of {length} samples in the episodes with an empty "
             "label set is constant, so the estimate is 0; pass sigma_min > 0 explicitly"
         )
     return float(value)
+
+
+def per_channel_estimate(episodes: list[np.ndarray], length: int) -> tuple[float, ...]:
+    """One floor per channel: the median over episodes of the episode's largest window std.
+
+    For every episode of at least ``length`` samples and every channel, the
+    largest population std of a window of ``length`` samples; the floor of
+    a channel is the median of those maxima over the episodes (the largest
+    one where the median is 0).  Half the episodes may be anything without
+    moving the median past the other half.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> quiet = [np.c_[np.tile([0.0, 1.0], 10), np.tile([0.0, 0.1], 10)] for _ in range(3)]
+    >>> loud = np.c_[np.tile([0.0, 9.0], 10), np.tile([0.0, 9.0], 10)]
+    >>> per_channel_estimate(quiet + [loud], 4)
+    (0.5, 0.05)
+    """
+    tops = [
+        sliding_window_view(e, length, axis=0).std(axis=-1).max(axis=0)
+        for e in episodes
+        if e.shape[0] >= length
+    ]
+    if not tops:
+        raise DataError(
+            f"sigma_min='per-channel': every episode with an empty label set is shorter than "
+            f"{length} samples, so no window std can be measured; pass sigma_min explicitly"
+        )
+    m = np.array(tops)
+    out = []
+    for d in range(m.shape[1]):
+        value = float(np.median(m[:, d]))
+        if value <= 0:
+            value = float(m[:, d].max())
+        if value <= 0:
+            raise DataError(
+                f"sigma_min='per-channel': channel {d} is constant in every window of "
+                f"{length} samples of the episodes with an empty label set; pass sigma_min "
+                "explicitly"
+            )
+        out.append(value)
+    return tuple(out)
 
 
 @dataclass(frozen=True)

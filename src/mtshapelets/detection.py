@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtshapelets._bank import kernel_array
+from mtshapelets._bank import SigmaMin, kernel_array
 from mtshapelets._config import NJIT_FLAGS
 from mtshapelets.distance import distance_profile
 from mtshapelets.shapelet import Event, Shapelet
@@ -81,13 +81,15 @@ def relative_minima(profile: np.ndarray, order: int) -> np.ndarray:
 def detect_shapelet(
     shapelet: Shapelet,
     series: np.ndarray,
-    sigma_min: float,
+    sigma_min: SigmaMin,
     metric: str = "manhattan",
     minima_window: float = 0.5,
 ) -> list[Event]:
     """Alg. 4: every occurrence of ``shapelet.label`` in ``series``.
 
     A series shorter than the shapelet has no window and no event.
+    ``sigma_min`` is one number or one per series dimension (see
+    :func:`~mtshapelets.distance.distance_profile`).
 
     Examples
     --------

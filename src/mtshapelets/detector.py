@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from mtshapelets import model_io
-from mtshapelets._bank import SeriesBank, check_sigma_min
+from mtshapelets._bank import SeriesBank
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
 from mtshapelets._params import validate_params
 from mtshapelets._search import (
@@ -52,11 +52,15 @@ class ShapeletEventDetector(ParamsMixin):
         ``N_max``: lengths ``floor(sl_max * i / n_lengths)``, ``i = 1..n_lengths``.
     d_max : float, default 0.5
         Cluster radius of Alg. 6 (BMD units).
-    sigma_min : float or None, default None
+    sigma_min : float, sequence of float, "per-channel" or None, default None
         Smallest std divided out by the z-normalisation (Eq. 2).  ``None``
         estimates it in :meth:`fit` as the largest std of any window of the
         shortest candidate length in the training episodes whose label set is
-        empty.
+        empty.  A sequence gives one floor ``s_d > 0`` per channel: windows
+        of channel ``d`` are normalised as ``(x - mean) / max(std, s_d)``
+        (for mixed units, e.g. N and N·m).  ``"per-channel"`` estimates one
+        floor per channel robustly (the median over those episodes of each
+        episode's largest window std).
     w_ext : int, default 25
         Order (samples on each side) of the relative extrema of Alg. 5.
     pruning : {"both", "extrema", "cluster", "none"}, default "both"
@@ -84,8 +88,8 @@ class ShapeletEventDetector(ParamsMixin):
         The learned shapelet of every class.
     classes_ : tuple of str
         Classes in the order of :meth:`transform`'s columns.
-    sigma_min_ : float
-        The ``sigma_min`` used (given or estimated).
+    sigma_min_ : float or tuple of float
+        The ``sigma_min`` used (given or estimated; a tuple: one per channel).
     n_dims_ : int
         Number of dimensions of the training series.
     rate_ : float or None
@@ -127,7 +131,7 @@ class ShapeletEventDetector(ParamsMixin):
         sl_max: int = 50,
         n_lengths: int = 3,
         d_max: float = 0.5,
-        sigma_min: float | None = None,
+        sigma_min: float | Sequence[float] | str | None = None,
         w_ext: int = 25,
         pruning: str = "both",
         metric: str = "manhattan",
@@ -199,8 +203,7 @@ class ShapeletEventDetector(ParamsMixin):
                 f"every episode is shorter than the shortest shapelet: longest episode has "
                 f"{longest} samples, shortest candidate length is {lengths[0]}"
             )
-        given = None if self.sigma_min is None else check_sigma_min(self.sigma_min)
-        sigma_min = resolve_sigma_min(given, data.series, data.label_sets, lengths[0])
+        sigma_min = resolve_sigma_min(self.sigma_min, data.series, data.label_sets, lengths[0])
         params = SearchParams(
             lengths=lengths,
             d_max=float(self.d_max),
@@ -225,7 +228,7 @@ class ShapeletEventDetector(ParamsMixin):
         self.classes_ = tuple(found.shapelets)
         self.unlearned_classes_ = found.missing
         self.shapelets_ = dict(found.shapelets)
-        self.sigma_min_ = float(sigma_min)
+        self.sigma_min_ = sigma_min
         self.n_dims_ = int(data.n_dims)
         self.rate_ = data.rate
         self.dim_names_ = data.dim_names

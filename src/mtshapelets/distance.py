@@ -15,6 +15,7 @@ import numpy as np
 
 from mtshapelets._bank import (
     SeriesBank,
+    SigmaMin,
     check_metric,
     check_sigma_min,
     kernel_array,
@@ -105,7 +106,7 @@ def distance_profile(
     shapelet: np.ndarray,
     series: np.ndarray,
     dims: Sequence[int] | None = None,
-    sigma_min: float = 0.0,
+    sigma_min: SigmaMin = 0.0,
     metric: str = "manhattan",
 ) -> np.ndarray:
     """Distance of the shapelet to every window of the series.
@@ -120,8 +121,11 @@ def distance_profile(
     dims : sequence of int, optional
         Series dimensions matched by the shapelet's columns (default
         ``0..k-1``).
-    sigma_min : float
-        See :func:`znorm`.
+    sigma_min : float or sequence of float
+        See :func:`znorm`.  One value per series dimension: windows of
+        dimension ``d`` are normalised as ``(x - mean) / max(std, s_d)`` and
+        the shapelet, taken to be in z-normalised units already (as a
+        learned shapelet is), with floor 1.
     metric : {"manhattan", "euclidean"}
 
     Returns
@@ -143,23 +147,23 @@ def distance_profile(
     array([0.   , 1.414, 1.414, 0.   ])
     """
     euclid = check_metric(metric)
-    sig = check_sigma_min(sigma_min)
     q = _check_shapelets(shapelet, single=True)
     t = _check_series(series)
+    sig = check_sigma_min(sigma_min, t.shape[1])
     d = _check_dims(dims, t.shape[1], q.shape[2])
     if t.shape[0] < q.shape[1]:
         raise ValueError(
             f"series of length {t.shape[0]} is shorter than the shapelet of length {q.shape[1]}"
         )
     bank = SeriesBank([t], sig)
-    return bank.profile(znorm_candidates(q, sig)[0], d, 0, euclid)
+    return bank.profile(znorm_candidates(q, bank.sigma_min)[0], d, 0, euclid)
 
 
 def bmd(
     shapelet: np.ndarray,
     series: np.ndarray,
     dims: Sequence[int] | None = None,
-    sigma_min: float = 0.0,
+    sigma_min: SigmaMin = 0.0,
     metric: str = "manhattan",
 ) -> float:
     """Best match distance (Eq. 1): the minimum of :func:`distance_profile`.
@@ -178,7 +182,7 @@ def bmd_matrix(
     shapelets: np.ndarray,
     series_list: Sequence[np.ndarray],
     dims: Sequence[int] | None = None,
-    sigma_min: float = 0.0,
+    sigma_min: SigmaMin = 0.0,
     metric: str = "manhattan",
 ) -> np.ndarray:
     """BMD of every shapelet against every series: shape ``(C, N)``.
@@ -197,7 +201,6 @@ def bmd_matrix(
     ((2, 4), True, True)
     """
     euclid = check_metric(metric)
-    sig = check_sigma_min(sigma_min)
     q = _check_shapelets(shapelets, single=False)
     if isinstance(series_list, np.ndarray) and series_list.ndim == 2:
         raise ValueError("series_list must be a sequence of (n, D) arrays, not one array")
@@ -209,5 +212,5 @@ def bmd_matrix(
         if t.shape[1] != n_dims:
             raise ValueError(f"series {i} has {t.shape[1]} dimensions, series 0 has {n_dims}")
     d = _check_dims(dims, n_dims, q.shape[2])
-    bank = SeriesBank(ts, sig)
-    return bank.bmd(znorm_candidates(q, sig), d, euclid)
+    bank = SeriesBank(ts, check_sigma_min(sigma_min, n_dims))
+    return bank.bmd(znorm_candidates(q, bank.sigma_min), d, euclid)

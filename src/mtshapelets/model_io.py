@@ -14,7 +14,8 @@ Schema (version 1)::
                                 "delta": 0.41, "info_gain": 0.97, "density": 0.12,
                                 "provenance": {"episode": 17, "start": 40, ...}}}}
 
-Floats are written with ``repr`` precision, so a loaded model equals the saved
+``sigma_min`` is a number, or a list of ``n_dims`` numbers (one floor per
+channel).  Floats are written with ``repr`` precision, so a loaded model equals the saved
 one bit for bit.  A non-finite density (degenerate threshold) is written as
 the string ``"inf"``.  The full schema and what loading checks are in
 ``docs/formats.md``.
@@ -31,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._atomic import atomic_open
+from mtshapelets._bank import SigmaMin, sigma_json
 from mtshapelets._config import MODEL_SCHEMA_VERSION
 from mtshapelets._params import PARAMS
 from mtshapelets.errors import ModelError
@@ -43,6 +45,13 @@ __all__ = ["FORMAT", "load_model", "model_from_dict", "model_to_dict", "save_mod
 
 def _float_out(v: float) -> float | str:
     return float(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
+
+
+def _param_out(value: Any) -> Any:
+    """Return a parameter value as JSON (a per-channel ``sigma_min`` as a list of floats)."""
+    if isinstance(value, tuple | list | np.ndarray):
+        return [float(v) for v in value]
+    return value
 
 
 def model_to_dict(det: Any) -> dict[str, Any]:
@@ -65,8 +74,12 @@ def model_to_dict(det: Any) -> dict[str, Any]:
         "format": FORMAT,
         "schema_version": MODEL_SCHEMA_VERSION,
         "library_version": __version__,
-        "params": {p.key: getattr(det, p.name) for p in PARAMS if p.written(getattr(det, p.name))},
-        "sigma_min": float(det.sigma_min_),
+        "params": {
+            p.key: _param_out(getattr(det, p.name))
+            for p in PARAMS
+            if p.written(getattr(det, p.name))
+        },
+        "sigma_min": sigma_json(det.sigma_min_),
         "n_dims": int(det.n_dims_),
         "rate": det.rate_,
         "dim_names": None if det.dim_names_ is None else list(det.dim_names_),
@@ -206,6 +219,26 @@ def _read_training(det: Any, training: Any, where: str) -> None:
     det.unlearned_classes_ = tuple(str(v) for v in unlearned)
 
 
+def _read_sigma_min(value: Any, n_dims: int, where: str) -> SigmaMin:
+    """Read ``sigma_min``: a number > 0, or a list of ``n_dims`` numbers > 0 (one per channel)."""
+    if not isinstance(value, list):
+        sigma_min = _num(value, f"{where}: sigma_min")
+        if sigma_min <= 0:
+            raise ModelError(f"{where}: sigma_min must be a finite number > 0, got {sigma_min!r}")
+        return sigma_min
+    if len(value) != n_dims:
+        raise ModelError(
+            f"{where}: sigma_min has {len(value)} values (one per channel) but n_dims is {n_dims}"
+        )
+    out = []
+    for v in value:
+        f = _num(v, f"{where}: sigma_min")
+        if f <= 0:
+            raise ModelError(f"{where}: sigma_min values must be finite numbers > 0, got {v!r}")
+        out.append(f)
+    return tuple(out)
+
+
 def _read_rate(data: dict, where: str) -> float | None:
     rate = data.get("rate")
     if rate is None:
@@ -254,10 +287,13 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
     """
     _check_header(data, where)
     det = cls(**_read_params(data, where))
-    sigma_min = _num(_get(data, "sigma_min", where), f"{where}: sigma_min")
-    if sigma_min <= 0:
-        raise ModelError(f"{where}: sigma_min must be a finite number > 0, got {sigma_min!r}")
     n_dims = _int(_get(data, "n_dims", where), f"{where}: n_dims", 1)
+    sigma_min = _read_sigma_min(_get(data, "sigma_min", where), n_dims, where)
+    if isinstance(det.sigma_min, list) and len(det.sigma_min) != n_dims:
+        raise ModelError(
+            f"{where}: params: sigma_min has {len(det.sigma_min)} values (one per channel) "
+            f"but n_dims is {n_dims}"
+        )
     lengths = _get(data, "lengths", where)
     if not isinstance(lengths, list) or not lengths:
         raise ModelError(f"{where}: 'lengths' must be a non-empty list")

@@ -61,14 +61,14 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numba import types
 
-from mtshapelets._bank import check_metric, check_sigma_min, kernel_array
+from mtshapelets._bank import SigmaMin, check_metric, check_sigma_min, kernel_array, kernel_floor
 from mtshapelets._clock import grid_step
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import streaming as _kst
@@ -214,8 +214,10 @@ class StreamingDetector:
     ----------
     shapelets : sequence of Shapelet
         The shapelets to match (typically one per class).
-    sigma_min : float
-        Smallest standard deviation divided out by the z-normalisation (Eq. 2).
+    sigma_min : float or sequence of float
+        Smallest standard deviation divided out by the z-normalisation
+        (Eq. 2), or one floor per channel (``n_dims`` values; see
+        :func:`mtshapelets.distance.distance_profile`).
     metric : {"manhattan", "euclidean"}
     minima_window : float
         Order of the relative-minimum rule as a fraction of the shapelet
@@ -271,7 +273,7 @@ class StreamingDetector:
         self,
         shapelets: Sequence[Shapelet],
         *,
-        sigma_min: float,
+        sigma_min: SigmaMin,
         metric: str = "manhattan",
         minima_window: float = 0.5,
         n_dims: int,
@@ -279,10 +281,11 @@ class StreamingDetector:
         max_gap: float | None = None,
     ) -> None:
         euclid = check_metric(metric)
-        sig = check_sigma_min(sigma_min)
         if isinstance(n_dims, bool) or not isinstance(n_dims, int | np.integer) or n_dims < 1:
             raise ValueError(f"n_dims must be a positive integer, got {n_dims!r}")
         n_dims = int(n_dims)
+        sig = check_sigma_min(sigma_min, n_dims)
+        floor, self._scale = kernel_floor(sig)
         shps = tuple(shapelets)
         for i, s in enumerate(shps):
             if not isinstance(s, Shapelet):
@@ -303,13 +306,16 @@ class StreamingDetector:
         orders = [minima_order(s.length, minima_window) for s in shps]
         self._orders = tuple(orders)
         self._half = tuple(s.length // 2 for s in shps)
-        self._F, self._I = self._pack(shps, orders, sig, euclid, n_dims)
+        self._F, self._I = self._pack(shps, orders, floor, euclid, n_dims)
         n_shp = len(shps)
         o = int(self._I[_kst.H_I_OUT])
         self._out_i = self._I[o : o + 3 * n_shp].reshape(n_shp, 3)
         f = int(self._I[_kst.H_F_OUTD])
         self._out_d = self._F[f : f + n_shp]
         self._one = _entry_point(_kst.update_one, _SIG_ONE)
+        if self._scale is not None:
+            # one floor per channel: the kernels see every sample divided by it
+            self._one = _scaled_entry(self._one, self._scale)
         self._rate, self._max_gap = self._check_clock(rate, max_gap)
         self._fill = "linear"  # measured against "hold": docs/decisions/streaming-clock.md
         self._clock: _Clock | None = None  # set by the first update with times
@@ -484,8 +490,8 @@ class StreamingDetector:
         return self._n_dims
 
     @property
-    def sigma_min(self) -> float:
-        """Smallest standard deviation divided out (Eq. 2)."""
+    def sigma_min(self) -> SigmaMin:
+        """Smallest standard deviation divided out (Eq. 2), or one per channel."""
         return self._sigma_min
 
     @property
@@ -785,6 +791,8 @@ class StreamingDetector:
             )
         if arr.shape[0] == 0:
             return []
+        if self._scale is not None:
+            arr = arr * self._scale
         arr = kernel_array(arr)  # one specialisation of the kernel, whatever the layout
         cap = arr.shape[0] * len(self._shapelets)
         out_i = np.empty((cap, 3), dtype=np.int64)
@@ -868,6 +876,15 @@ class StreamingDetector:
         # every other value is written before it is read again
         self._I[_kst.H_N] = 0
         self._clock = None
+
+
+def _scaled_entry(one: Callable, scale: np.ndarray) -> Callable:
+    """``one`` fed each sample multiplied by ``scale`` (one floor per channel)."""
+
+    def call(x: np.ndarray, f: np.ndarray, i: np.ndarray) -> int:
+        return one(x * scale, f, i)
+
+    return call
 
 
 def _skip_message(t: float, t_last: float, period: float) -> str:

@@ -93,6 +93,8 @@ def _convert(name: str, text: str) -> Any:
     if name == "sigma_min":
         if t.lower() in ("none", "auto", "estimate"):
             return None
+        if t.lower() == "per-channel":
+            return "per-channel"
         kind: type = float
     elif isinstance(default, bool):
         kind = bool
@@ -121,7 +123,8 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
 
     Values take the type of the parameter's default (``sl_max`` int,
     ``d_max`` float, ``pruning`` str, ...); ``sigma_min`` also takes ``none``
-    (estimate it).  Duplicates are refused.
+    (estimate it) and ``per-channel`` (one robust estimate per channel; a
+    per-channel list cannot be swept).  Duplicates are refused.
 
     Examples
     --------

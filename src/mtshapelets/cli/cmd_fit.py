@@ -34,6 +34,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _fit(args: argparse.Namespace, progress) -> int:
+    from mtshapelets._bank import sigma_text
     from mtshapelets.detector import ShapeletEventDetector
 
     ds = load_dataset(args.data)
@@ -53,6 +54,6 @@ def _fit(args: argparse.Namespace, progress) -> int:
         print(f"{c:20s} not learned (its episodes are shorter than every candidate length)")
     sys.stderr.write(
         f"fitted {len(det.classes_)} classes from {det.n_candidates_} candidates in "
-        f"{det.fit_seconds_:.2f} s (sigma_min {det.sigma_min_:.4g}); wrote {args.output}\n"
+        f"{det.fit_seconds_:.2f} s (sigma_min {sigma_text(det.sigma_min_)}); wrote {args.output}\n"
     )
     return 0

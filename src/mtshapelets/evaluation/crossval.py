@@ -10,7 +10,7 @@ in Eq. 8-9 over the whole data set.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -45,8 +45,9 @@ class FoldResult:
         Wall time of ``fit`` alone.
     n_candidates : int
         Candidates that reached Alg. 2 (``det.n_candidates_``).
-    sigma_min : float or None
-        The ``sigma_min`` the fitted detector used (``det.sigma_min_``).
+    sigma_min : float, tuple of float or None
+        The ``sigma_min`` the fitted detector used (``det.sigma_min_``; a
+        tuple: one floor per channel).
     evaluation : EvaluationResult
         Detection metrics on the test episodes.
     """
@@ -56,7 +57,7 @@ class FoldResult:
     test: tuple[int, ...]
     fit_seconds: float
     n_candidates: int
-    sigma_min: float | None
+    sigma_min: float | tuple[float, ...] | None
     evaluation: EvaluationResult
 
 
@@ -136,9 +137,8 @@ class CrossValidationResult:
         params = ", ".join(f"{k}={v}" for k, v in self.params.items() if _shown(k, v))
         used = [f.sigma_min for f in self.folds if f.sigma_min is not None]
         sigma = ""
-        if used and self.params.get("sigma_min") is None:
-            lo, hi = f"{min(used):.3g}", f"{max(used):.3g}"
-            sigma = f", sigma_min estimated {lo}" + (f"..{hi}" if hi != lo else "")
+        if used and self.params.get("sigma_min") in (None, "per-channel"):
+            sigma = ", sigma_min estimated " + _estimated_range(used)
         return (
             f"{what} (seed {self.split['seed']}): fit {self.mean_fit_seconds:.3g} s and "
             f"{self.candidates:,.0f} candidates per fold{sigma}; {params}"
@@ -210,13 +210,15 @@ def _run_fold(
     fit_seconds = time.perf_counter() - t0
     evaluation = _score(det, test_ds)  # the whole data set was checked once
     sigma = getattr(det, "sigma_min_", None)
+    if sigma is not None:
+        sigma = tuple(float(v) for v in sigma) if isinstance(sigma, tuple) else float(sigma)
     fold = FoldResult(
         index=index,
         train=tuple(int(i) for i in train),
         test=tuple(int(i) for i in test),
         fit_seconds=float(fit_seconds),
         n_candidates=int(det.n_candidates_),
-        sigma_min=None if sigma is None else float(sigma),
+        sigma_min=sigma,
         evaluation=evaluation,
     )
     used = det.get_params() if hasattr(det, "get_params") else dict(params)
@@ -379,3 +381,16 @@ def cross_validate(
 
 def _fmt(x: float) -> str:
     return "n/a" if np.isnan(x) else f"{x:.3f}"
+
+
+def _estimated_range(used: Sequence[float | tuple[float, ...]]) -> str:
+    """``0.31..0.35`` over folds; one floor per channel: ``per channel 0.3..0.31, 0.02``."""
+
+    def span(values: Sequence[float]) -> str:
+        lo, hi = f"{min(values):.3g}", f"{max(values):.3g}"
+        return lo + (f"..{hi}" if hi != lo else "")
+
+    if isinstance(used[0], tuple):
+        per = [span([u[d] for u in used]) for d in range(len(used[0]))]  # type: ignore[index]
+        return "per channel " + ", ".join(per)
+    return span(used)  # type: ignore[arg-type]

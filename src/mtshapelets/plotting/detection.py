@@ -20,7 +20,9 @@ from mtshapelets.plotting._style import (
 __all__ = ["place_shapelet", "plot_detection"]
 
 
-def place_shapelet(values: np.ndarray, window: np.ndarray, sigma_min: float) -> np.ndarray:
+def place_shapelet(
+    values: np.ndarray, window: np.ndarray, sigma_min: float | np.ndarray
+) -> np.ndarray:
     """Map z-normalised shapelet values onto the scale of a matched window.
 
     Inverts Eq. 2 with the window's statistics, column by column:
@@ -34,8 +36,9 @@ def place_shapelet(values: np.ndarray, window: np.ndarray, sigma_min: float) -> 
         z-normalised shapelet.
     window : ndarray of shape (l, k)
         The matched raw window, same dimensions.
-    sigma_min : float
-        The model's ``sigma_min``.
+    sigma_min : float or ndarray of shape (k,)
+        The model's ``sigma_min``; with one floor per channel, the floors of
+        the window's columns, and the scale is ``max(std, floor)``.
 
     Examples
     --------
@@ -51,7 +54,10 @@ def place_shapelet(values: np.ndarray, window: np.ndarray, sigma_min: float) -> 
         raise ValueError(f"shapelet {values.shape} and window {window.shape} differ in shape")
     mu = window.mean(axis=0)
     sd = window.std(axis=0)
-    scale = np.where((sd >= sigma_min) & (sd > 0), sd, 1.0)
+    if np.ndim(sigma_min) == 1:
+        scale = np.maximum(sd, np.asarray(sigma_min, dtype=np.float64))
+    else:
+        scale = np.where((sd >= sigma_min) & (sd > 0), sd, 1.0)
     return values * scale + mu
 
 
@@ -139,7 +145,7 @@ def plot_detection(
             f"the episode has {t.shape[0]} samples, fewer than the shapelet's {length}: "
             "nothing to detect"
         )
-    sigma_min = float(detector.sigma_min_)
+    sigma_min = detector.sigma_min_
     profile = distance_profile(shp.values, t, shp.dims, sigma_min, detector.metric)
     clipped = np.minimum(profile, shp.delta)
     found = detect_shapelet(
@@ -150,7 +156,8 @@ def plot_detection(
     offsets = [i - half for i in indices]
     truth = _labelled_indices(events, label)
     dims = list(shp.dims)
-    placed = [place_shapelet(shp.values, t[i : i + length, dims], sigma_min) for i in offsets]
+    floors = np.asarray(sigma_min)[dims] if isinstance(sigma_min, tuple) else float(sigma_min)
+    placed = [place_shapelet(shp.values, t[i : i + length, dims], floors) for i in offsets]
 
     scale = 1.0 / float(rate) if rate else 1.0
     unit = "time [s]" if rate else "sample"

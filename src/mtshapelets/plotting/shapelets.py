@@ -144,8 +144,14 @@ def plot_shapelets(
     sigma = getattr(detector, "sigma_min_", None)
     fig.suptitle(
         "Learned shapelets, one per class"
-        + (f" (σ_min = {sigma:.3g})" if sigma is not None else ""),
+        + (f" (σ_min = {_sigma_title(sigma)})" if sigma is not None else ""),
         fontsize=10,
     )
     data = {"classes": order, "colors": colours, "panels": panels}
     return finish(fig, data, path, dpi)
+
+
+def _sigma_title(sigma: object) -> str:
+    if isinstance(sigma, tuple):
+        return ", ".join(f"{v:.3g}" for v in sigma)
+    return f"{sigma:.3g}"

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from mtshapelets._bank import sigma_json
 from mtshapelets.evaluation.table2 import PRUNING_ORDER, TABLE2_PARAMS, Table2Row, table2_rows
 from mtshapelets.report.collect import (
     FIGURE_GROUPS,
@@ -276,7 +277,7 @@ def _results(
         "table2": [r.to_json_dict() for r in rows],
         "model": {
             "params": doc.provenance.parameters["model"],
-            "sigma_min": float(model.sigma_min_),
+            "sigma_min": sigma_json(model.sigma_min_),
             "fit_seconds": float(model.fit_seconds_),
             "candidates": int(model.n_candidates_),
         },

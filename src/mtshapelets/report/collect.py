@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from mtshapelets._bank import sigma_text
 from mtshapelets.evaluation.tables import Table, table1_data, table2_caption, table2_data
 from mtshapelets.report.model import Figure, Section
 
@@ -204,7 +205,7 @@ def model_line(model: Any, n_episodes: int, params: Mapping[str, Any]) -> str:
     text = ", ".join(f"{k}={v}" for k, v in params.items())
     return (
         f"Model fitted on all {n_episodes} episodes in {model.fit_seconds_:.1f} s from "
-        f"{model.n_candidates_:,} candidates (sigma_min {model.sigma_min_:.4g}); {text}. "
+        f"{model.n_candidates_:,} candidates (sigma_min {sigma_text(model.sigma_min_)}); {text}. "
         "Saved as `model.json`."
     )
 
