@@ -262,11 +262,11 @@ class NoiseFloor(Domain):
             return text
         names = "".join(f" or {e}" for e in self.estimates)
         what = f"a positive number, one per channel separated by commas{names}"
-        parts = text.split(",")
-        values = tuple(_parse(float, p, self._ok, what) if p else None for p in parts)
-        if any(v is None for v in values):
-            raise ValueError(f"expected {what}, got {text!r}")
-        return values[0] if len(values) == 1 else values  # type: ignore[return-value]
+        try:
+            values = tuple(_parse(float, p, self._ok, what) for p in text.split(","))
+        except ValueError:
+            raise ValueError(f"expected {what}, got {text!r}") from None
+        return values[0] if len(values) == 1 else values
 
     def describe(self) -> str:
         names = "".join(f', `"{e}"`' for e in self.estimates)
