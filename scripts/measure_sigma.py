@@ -53,6 +53,7 @@ def measure(ds, scenario: str, seed: int, dims: int, estimate: str, folds: int) 
         "sigma_min_lo": sig.min(axis=0).tolist(),
         "sigma_min_hi": sig.max(axis=0).tolist(),
         "mean_fit_s": cv.mean_fit_seconds,
+        "candidates": cv.candidates,
         "cv_s": time.perf_counter() - t0,
     }
 
@@ -81,7 +82,7 @@ def main() -> None:
                     f"min P {row['min_precision']:.2f} min R {row['min_recall']:.2f} "
                     f"sigma {np.round(row['sigma_min_lo'], 3).tolist()}.."
                     f"{np.round(row['sigma_min_hi'], 3).tolist()} "
-                    f"fit {row['mean_fit_s']:.2f} s cv {row['cv_s']:.0f} s",
+                    f"fit {row['mean_fit_s']:.2f} s cand {row['candidates']:.0f} cv {row['cv_s']:.0f} s",
                     flush=True,
                 )
 

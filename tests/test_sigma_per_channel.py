@@ -345,3 +345,10 @@ def test_streaming_refuses_wrong_length():
     s = Shapelet("a", np.arange(4.0)[:, None], (0,), delta=0.5, info_gain=1.0, density=0.0)
     with pytest.raises(ValueError, match="sigma_min has 2 values"):
         StreamingDetector([s], sigma_min=[0.1, 0.1], n_dims=3)
+
+
+def test_crossval_describes_per_channel_estimates():
+    from mtshapelets.evaluation.crossval import _estimated_range
+
+    assert _estimated_range([0.31, 0.35]) == "0.31..0.35"
+    assert _estimated_range([(0.3, 0.02), (0.31, 0.02)]) == "per channel 0.3..0.31, 0.02"
