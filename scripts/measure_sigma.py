@@ -82,7 +82,8 @@ def main() -> None:
                     f"min P {row['min_precision']:.2f} min R {row['min_recall']:.2f} "
                     f"sigma {np.round(row['sigma_min_lo'], 3).tolist()}.."
                     f"{np.round(row['sigma_min_hi'], 3).tolist()} "
-                    f"fit {row['mean_fit_s']:.2f} s cand {row['candidates']:.0f} cv {row['cv_s']:.0f} s",
+                    f"fit {row['mean_fit_s']:.2f} s cand {row['candidates']:.0f} "
+                    f"cv {row['cv_s']:.0f} s",
                     flush=True,
                 )
 
