@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtshapelets._bank import kernel_array
+from mtshapelets._bank import SigmaMin, kernel_array
 from mtshapelets._config import NJIT_FLAGS
 from mtshapelets._kernels.matches import excursion_offsets
 from mtshapelets.distance import distance_profile
@@ -132,7 +132,7 @@ def relative_minima(profile: np.ndarray, order: int) -> np.ndarray:
 def detect_shapelet(
     shapelet: Shapelet,
     series: np.ndarray,
-    sigma_min: float,
+    sigma_min: SigmaMin,
     metric: str = "manhattan",
     minima_window: float = 0.5,
     *,
@@ -145,6 +145,8 @@ def detect_shapelet(
     ``rule="minima"`` is the paper's rule (``minima_window`` sets its order);
     ``rule="excursion"`` gives one event per below-``delta`` excursion, runs
     closer than :func:`merge_gap` merged (``merge_window``).
+    ``sigma_min`` is one number or one per series dimension (see
+    :func:`~mtshapelets.distance.distance_profile`).
 
     Examples
     --------

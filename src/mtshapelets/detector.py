@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from mtshapelets import _rules, _supervision, model_io
-from mtshapelets._bank import SeriesBank, check_sigma_min
+from mtshapelets._bank import SeriesBank
 from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
 from mtshapelets._params import to_samples, validate_params
 from mtshapelets._search import (
@@ -52,11 +52,12 @@ class ShapeletEventDetector(ParamsMixin):
         ``N_max``: lengths ``floor(sl_max * i / n_lengths)``, ``i = 1..n_lengths``.
     d_max : float, default 0.5
         Cluster radius of Alg. 6 (BMD units).
-    sigma_min : float or None, default None
-        Smallest std divided out by the z-normalisation (Eq. 2).  ``None``
-        estimates it in :meth:`fit` as the largest std of any window of the
-        shortest candidate length in the training episodes whose label set is
-        empty.
+    sigma_min : float, sequence of float, "per-channel" or None, default None
+        Smallest std divided out by the z-normalisation (Eq. 2).  ``None``: the
+        largest window std (shortest length) in the training episodes without
+        labels.  A sequence: one floor ``s_d`` per channel, ``(x - mean) /
+        max(std, s_d)`` (N and N·m).  ``"per-channel"``: per channel, the median
+        over those episodes of each one's largest window std.
     w_ext : int or str, default 25
         Order (samples on each side, or seconds ``"1s"``) of the extrema of Alg. 5.
     pruning : {"both", "extrema", "cluster", "none"}, default "both"
@@ -106,8 +107,8 @@ class ShapeletEventDetector(ParamsMixin):
         The learned shapelet of every class.
     classes_ : tuple of str
         Classes in the order of :meth:`transform`'s columns.
-    sigma_min_ : float
-        The ``sigma_min`` used (given or estimated).
+    sigma_min_ : float or tuple of float
+        The ``sigma_min`` used (given or estimated; a tuple: one per channel).
     n_dims_ : int
         Number of dimensions of the training series.
     rate_ : float or None
@@ -153,7 +154,7 @@ class ShapeletEventDetector(ParamsMixin):
         sl_max: int = 50,
         n_lengths: int = 3,
         d_max: float = 0.5,
-        sigma_min: float | None = None,
+        sigma_min: float | Sequence[float] | str | None = None,
         w_ext: int = 25,
         pruning: str = "both",
         metric: str = "manhattan",
@@ -252,8 +253,7 @@ class ShapeletEventDetector(ParamsMixin):
         data = TrainingData.check(series_list, labels, rate, dim_names)
         sl_max = to_samples("sl_max", self.sl_max, data.rate)
         lengths = fit_lengths(sl_max, self.n_lengths, data.series)
-        given = None if self.sigma_min is None else check_sigma_min(self.sigma_min)
-        sigma_min = resolve_sigma_min(given, data.series, data.label_sets, lengths[0])
+        sigma_min = resolve_sigma_min(self.sigma_min, data.series, data.label_sets, lengths[0])
         params = SearchParams(
             lengths=lengths,
             d_max=float(self.d_max),
@@ -275,7 +275,7 @@ class ShapeletEventDetector(ParamsMixin):
                 "no class could be learned: every episode with a label is shorter than "
                 f"the shortest candidate length {lengths[0]}"
             )
-        _rules.set_fitted(self, found, data, float(sigma_min), lengths, caps)
+        _rules.set_fitted(self, found, data, sigma_min, lengths, caps)
         self.fit_seconds_ = time.perf_counter() - t0
         return self
 
