@@ -20,14 +20,10 @@ demo: $(STAMP)
 # tests again as plain Python (NUMBA_DISABLE_JIT=1: numba checks no bounds,
 # Python does).
 LINT_PATHS := src tests benchmarks scripts
-# Docstring examples left out until the branch that rewrites their module lands
-# (issue 14); tests/test_ci_config.py fails once one of them passes again.
-DOCTEST_PENDING := \
-	--deselect src/mtshapelets/simulation/composition.py::mtshapelets.simulation.composition.plan_recordings
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check $(LINT_PATHS)
-	$(PY) -m pytest -q --doctest-modules src tests $(DOCTEST_PENDING)
+	$(PY) -m pytest -q --doctest-modules src tests
 	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -p no:cacheprovider -m twin tests
 
 bench: $(STAMP)
