@@ -180,7 +180,7 @@ def stamp_starts(
     >>> st = Stamps.build([{"a": np.array([10])}], ["a"])
     >>> eps, starts = stamp_starts(st, "a", np.array([0]), np.array([40]), 8)
     >>> eps.tolist(), starts.tolist()
-    ([0, 0, 0], [4, 6, 8])
+    ([0, 0, 0, 0, 0], [4, 5, 6, 7, 8])
     """
     ptr, idx = stamps.csr[c]
     offs = stamp_offsets(length)
