@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from mtshapelets.evaluation.crossval import CrossValidationResult, FoldResult, _run_fold
+from mtshapelets.evaluation.crossval import CrossValidationResult, FoldResult, _run_fold, _shown
 from mtshapelets.evaluation.metrics import check_event_times
 from mtshapelets.evaluation.splits import kfold_indices
 
@@ -504,7 +504,7 @@ def sweep(
     for s in range(len(settings)):
         fs = [outputs[s * n_folds + f] for f in range(n_folds)]
         used = fs[0][1]
-        clean = {k: _json_value(v) for k, v in used.items() if k not in _EXECUTION}
+        clean = {k: _json_value(v) for k, v in used.items() if _shown(k, v)}
         results.append(
             CrossValidationResult(
                 params=clean,
