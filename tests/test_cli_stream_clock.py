@@ -150,7 +150,8 @@ def test_csv_duplicate_and_out_of_order_lines(model, capsys, monkeypatch):
 
 def test_model_without_rate_counts_lines_as_before(capsys, monkeypatch, tmp_path):
     series, labels, _ = toy_dataset(seed=1)
-    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=5, count_cap=False).fit(series, labels)
+    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=5, count_cap=False)
+    det.fit(series, labels)
     path = tmp_path / "m.json"
     det.save(path)
     x = np.concatenate(series[6:16])
