@@ -395,38 +395,38 @@ def train_one(d: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: f
     return delta, gain, dens, kind
 
 
+@njit(**NJIT_FLAGS)
+def _train_row(dmat, y, density_of_negatives, floor, i, out):
+    """:func:`train_one` of row ``i`` into ``out = (delta, gain, dens, kind)``."""
+    delta, gain, dens, kind = out
+    a, b, e, k = train_one(dmat[i], y, density_of_negatives, floor)
+    delta[i] = a
+    gain[i] = b
+    dens[i] = e
+    kind[i] = k
+
+
+@njit(**NJIT_FLAGS)
+def _train_outputs(c: int):
+    return np.empty(c), np.empty(c), np.empty(c), np.empty(c, dtype=np.int64)
+
+
 @njit(**NJIT_PARALLEL_FLAGS)
 def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float):
     """:func:`train_one` for every row of ``dmat`` ``(C, N)`` with the same ``floor``."""
-    c = dmat.shape[0]
-    delta = np.empty(c)
-    gain = np.empty(c)
-    dens = np.empty(c)
-    kind = np.empty(c, dtype=np.int64)
-    for i in prange(c):
-        a, b, e, k = train_one(dmat[i], y, density_of_negatives, floor)
-        delta[i] = a
-        gain[i] = b
-        dens[i] = e
-        kind[i] = k
-    return delta, gain, dens, kind
+    out = _train_outputs(dmat.shape[0])
+    for i in prange(dmat.shape[0]):
+        _train_row(dmat, y, density_of_negatives, floor, i, out)
+    return out
 
 
 @njit(**NJIT_FLAGS)
 def train_many_serial(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float):
     """:func:`train_many` in the calling thread (each row computed the same way)."""
-    c = dmat.shape[0]
-    delta = np.empty(c)
-    gain = np.empty(c)
-    dens = np.empty(c)
-    kind = np.empty(c, dtype=np.int64)
-    for i in range(c):
-        a, b, e, k = train_one(dmat[i], y, density_of_negatives, floor)
-        delta[i] = a
-        gain[i] = b
-        dens[i] = e
-        kind[i] = k
-    return delta, gain, dens, kind
+    out = _train_outputs(dmat.shape[0])
+    for i in range(dmat.shape[0]):
+        _train_row(dmat, y, density_of_negatives, floor, i, out)
+    return out
 
 
 #: below this many distances a call of :func:`train_rows` or
