@@ -432,3 +432,33 @@ def test_html_renders_in_headless_chromium_with_every_image_loaded(report, tmp_p
     img = imread(shot)
     assert img.shape[:2] == (2400, 1280)
     assert (img[..., :3] < 0.9).any(axis=2).mean() > 0.02  # text and figures, not blank
+
+
+def test_cli_report_compare_shows_both_learners_on_the_folds_of_table1(ds, tmp_path, capsys):
+    from mtshapelets.evaluation import cross_validate
+
+    data = tmp_path / "db.csv"
+    save_db_csv(ds, data)
+    out = tmp_path / "rep"
+    flags = ["--folds", "2", "--sl-max", "20", "--n-lengths", "2", "--w-ext", "5"]
+    rc = main(["report", str(data), "--out", str(out), "--compare", *flags])
+    captured = capsys.readouterr()
+    assert rc == 0, captured.err
+    assert "comparison: 2-fold cross-validation, method=paper" in captured.err
+    doc = json.loads((out / "results.json").read_text())
+    compared = doc["comparison"]
+    assert list(compared) == ["paper", "default"]
+    # Table I ran the default learner; it is not run again, the paper's method is
+    assert compared["default"] == doc["table1"]
+    paper = cross_validate(ds, {**PARAMS, "method": "paper"}, folds=2, seed=0)
+    expected = json.loads(json.dumps(paper.to_json_dict()))
+    assert {k: v for k, v in compared["paper"].items() if k != "fit_seconds"} == {
+        k: v for k, v in expected.items() if k != "fit_seconds"
+    }
+    md = (out / "report.md").read_text(encoding="utf-8")
+    assert "## The learners side by side" in md
+    assert "| label | number | prec paper | recall paper | prec default | recall default |" in md
+    avg = paper.evaluation.average
+    assert f"| average | - | {avg['precision']:.3f} | {avg['recall']:.3f} |" in md
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert "The learners side by side" in html and "prec default" in html

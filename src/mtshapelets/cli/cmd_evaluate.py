@@ -90,10 +90,6 @@ def _detector_factory() -> Any:
     return ShapeletEventDetector
 
 
-#: the learners of ``--compare``, in the table's order
-COMPARED = ("paper", "default")
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``evaluate``; return the exit status."""
     if args.compare and (args.method is not None or args.json is not None):
@@ -130,7 +126,7 @@ def _evaluate(args: argparse.Namespace, progress) -> int:
         )
 
     if args.compare:
-        from mtshapelets.evaluation.tables import comparison_data
+        from mtshapelets.evaluation.tables import COMPARED, comparison_data
 
         results = []
         for method in COMPARED:

@@ -4,7 +4,8 @@ Writes ``DIR/index.html`` (self-contained: images embedded, opens offline),
 ``DIR/report.md`` (referencing ``DIR/figures/*.png``), ``DIR/results.json``
 and ``DIR/model.json``: the data-set summary, Table I from k-fold
 cross-validation, with ``--table2`` the pruning comparison of Table II, and
-the figures (Fig. 3-5, Fig. 6 with ``--sweep``), and the provenance (version,
+the figures (Fig. 3-5, Fig. 6 with ``--sweep``), with ``--compare`` the paper's
+method and the default learner side by side, and the provenance (version,
 command line, SHA-256 of DATA, parameters, date).  A Table II row that cannot
 run on DATA (a training split too small for every class) is shown as not run,
 with the reason; the report is written all the same.  Progress on stderr.
@@ -53,6 +54,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="add Table II: the four pruning combinations at 10%% and 90%% "
         "training (slow: the rows without clustering take minutes to hours)",
+    )
+    parser.add_argument(
+        "--compare",
+        action="store_true",
+        help="add a table of the paper's method and the default learner side by side, "
+        "cross-validated on the folds of Table I (the other learning options apply to both)",
     )
     parser.add_argument(
         "--full",
@@ -116,6 +123,7 @@ def _build(args: argparse.Namespace, out: Path, model, sweep, progress) -> int:
         seed=args.seed,
         model=model,
         table2=args.table2,
+        compare=args.compare,
         full=args.full,
         sweep=sweep,
         title=args.title,

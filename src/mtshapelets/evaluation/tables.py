@@ -262,6 +262,10 @@ def table1_data(
     return Table(header, tuple(rows), notes=tuple(notes))
 
 
+#: the learners compared side by side (``evaluate --compare``, ``report --compare``)
+COMPARED = ("paper", "default")
+
+
 def comparison_data(results: Sequence[tuple[str, Any]]) -> Table:
     """One table of several cross-validations of the same data: precision and recall of each.
 

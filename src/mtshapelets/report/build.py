@@ -14,7 +14,9 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._bank import sigma_json
+from mtshapelets._params import PARAMS
 from mtshapelets.evaluation.table2 import PRUNING_ORDER, TABLE2_PARAMS, Table2Row, table2_rows
+from mtshapelets.evaluation.tables import COMPARED
 from mtshapelets.report.collect import (
     FIGURE_GROUPS,
     data_sections,
@@ -48,6 +50,11 @@ class ReportConfig:
         Seed of every split.
     table2 : bool, default False
         Add Table II (:func:`~mtshapelets.evaluation.table2_rows`).
+    compare : bool, default False
+        Add a table of the paper's method and the default learner side by
+        side, cross-validated on the folds of Table I with the other
+        parameters of ``params`` (the learner Table I already ran is not run
+        again).
     full : bool, default False
         Table II also runs the no-pruning row at 90 % training.
     table2_params : mapping, optional
@@ -90,6 +97,7 @@ class ReportConfig:
     folds: int = 10
     seed: int = 0
     table2: bool = False
+    compare: bool = False
     full: bool = False
     table2_params: Mapping[str, Any] | None = None
     table2_fractions: Sequence[float] = (0.1, 0.9)
@@ -163,6 +171,8 @@ class Report:
         Table II (empty if not requested).
     model : ShapeletEventDetector
         The model fitted on all episodes (shown by the figures).
+    comparison : list of (str, CrossValidationResult)
+        The paper's method and the default learner (empty if not requested).
     seconds : dict
         Wall time of each stage.
     document : ReportDocument or None
@@ -179,6 +189,7 @@ class Report:
     cv: Any
     table2: list[Table2Row]
     model: Any
+    comparison: list[tuple[str, Any]] = field(default_factory=list)
     seconds: dict[str, float] = field(default_factory=dict)
     document: ReportDocument | None = None
 
@@ -230,6 +241,31 @@ def _run_tables(
         options = {**config.table2_options, "progress": progress}
         rows = _timed(seconds, "table2", table2_rows, dataset, config.pruning_params, **options)
     return cv, rows
+
+
+def _run_comparison(
+    dataset: Any, config: ReportConfig, cv: Any, progress: _Progress, seconds: dict[str, float]
+) -> list[tuple[str, Any]]:
+    """Cross-validate the paper's method and the default learner on Table I's folds."""
+    from mtshapelets.evaluation import cross_validate
+
+    if not config.compare:
+        return []
+    t0 = time.perf_counter()
+    # a result leaves out the method where a model file does: the paper's
+    shown = cv.params.get("method", next(p.absent for p in PARAMS if p.name == "method"))
+    out = []
+    for method in COMPARED:
+        if method == shown:
+            out.append((method, cv))
+            continue
+        if progress is not None:
+            progress(f"comparison: {config.folds}-fold cross-validation, method={method}")
+        params = {**config.detector_params, "method": method}
+        split = {"folds": config.folds, "seed": config.seed, "progress": progress}
+        out.append((method, cross_validate(dataset, params, **split)))
+    seconds["comparison"] = time.perf_counter() - t0
+    return out
 
 
 def _fit_model(
@@ -326,7 +362,7 @@ def build_report(
         Called with one line per long step (folds, Table II rows, figures).
     **options
         Fields of :class:`ReportConfig` (``params``, ``folds``, ``seed``,
-        ``table2``, ``full``, ``table2_params``, ``table2_fractions``,
+        ``table2``, ``compare``, ``full``, ``table2_params``, ``table2_fractions``,
         ``table2_modes``, ``table2_note``, ``figures``, ``title``,
         ``intro``, ``dpi``, ``command``, ``data_path``), replacing those of
         ``config``.
@@ -359,6 +395,7 @@ def build_report(
     seconds: dict[str, float] = {}
     summary = dataset_summary(dataset)
     cv, rows = _run_tables(dataset, config, cv, progress, seconds)
+    compared = _run_comparison(dataset, config, cv, progress, seconds)
     if model is None:
         model = _fit_model(dataset, config, progress, seconds)
     model_json = out / "model.json"
@@ -372,7 +409,7 @@ def build_report(
         title=config.title,
         intro=tuple(config.intro),
         sections=(
-            *data_sections(summary, cv, rows, config.table2_note),
+            *data_sections(summary, cv, rows, config.table2_note, compared),
             *figure_sections(figs, model_line(model, summary["episodes"], model_params)),
         ),
         provenance=_provenance(dataset, config, cv, model_params),
@@ -380,10 +417,12 @@ def build_report(
     md_path = _write_text(out / "report.md", render_markdown(doc))
     html_path = _write_text(out / "index.html", render_html(doc, out))
     results = {**_results(doc, summary, cv, rows, model), "seconds": seconds}
+    if compared:
+        results["comparison"] = {name: res.to_json_dict() for name, res in compared}
     text = json.dumps(results, indent=1, allow_nan=False, default=_json_default) + "\n"
     results_json = _write_text(out / "results.json", text)
     for p in (html_path, md_path, results_json, model_json):
         publish(p)
     figures = [out / f.file for f in doc.figures]
     paths = (html_path, md_path, results_json, model_json)
-    return Report(out, *paths, figures, summary, cv, rows, model, seconds, doc)
+    return Report(out, *paths, figures, summary, cv, rows, model, compared, seconds, doc)

@@ -15,7 +15,13 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._bank import sigma_text
-from mtshapelets.evaluation.tables import Table, table1_data, table2_caption, table2_data
+from mtshapelets.evaluation.tables import (
+    Table,
+    comparison_data,
+    table1_data,
+    table2_caption,
+    table2_data,
+)
 from mtshapelets.report.model import Figure, Section
 
 __all__ = [
@@ -180,9 +186,17 @@ def table1_heading(cv: Any) -> str:
 
 
 def data_sections(
-    summary: Mapping[str, Any], cv: Any, table2_rows: Sequence[Any], table2_note: str
+    summary: Mapping[str, Any],
+    cv: Any,
+    table2_rows: Sequence[Any],
+    table2_note: str,
+    compared: Sequence[tuple[str, Any]] = (),
 ) -> list[Section]:
-    """Return the sections of the numbers: data set, Table I, Table II (if it has rows)."""
+    """Return the sections of the numbers: data set, Table I, comparison, Table II.
+
+    The comparison of the learners is there if ``compared`` holds results,
+    Table II if it has rows.
+    """
     head, counts = summary_data(summary)
     ev = cv.evaluation
     out = [
@@ -193,6 +207,14 @@ def data_sections(
             tables=(table1_data(ev.classes.values(), ev.average, cv.describe()),),
         ),
     ]
+    if compared:
+        names = " and ".join(f"`method={name}`" for name, _ in compared)
+        text = (
+            f"{names} cross-validated on the folds of Table I, the other parameters the same; "
+            "precision and recall per class."
+        )
+        table = comparison_data(compared)
+        out.append(Section("comparison", "The learners side by side", (text,), (table,)))
     if table2_rows:
         notes = (table2_caption(table2_rows), table2_note)
         table = table2_data(table2_rows, [n for n in notes if n])
