@@ -228,3 +228,14 @@ def test_cli_tells_an_interactive_user_about_compiling(monkeypatch, data_csv, tm
     assert calls == []  # -q: quiet
     assert main(["fit", str(data_csv), "-o", str(model), *SMALL]) == 0
     assert calls == [None]
+
+
+def test_detect_into_a_closed_pipe_stops_quietly(data_csv, model_json):
+    # `mtshapelets detect ... | head -1`: the reader goes away before the output ends
+    cmd = [sys.executable, "-m", "mtshapelets.cli.main", "detect", str(model_json), str(data_csv)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first = proc.stdout.readline()
+    proc.stdout.close()  # like head after its line
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0, err
+    assert first.strip() and "Traceback" not in err and "BrokenPipe" not in err, err

@@ -307,3 +307,37 @@ def test_cli_method_paper_and_unknown_method(capsys, tmp_path):
         main(["fit", str(path), "-o", str(out), "-q", "--method", "best"])
     err = capsys.readouterr().err.strip().splitlines()
     assert exc.value.code != 0 and len(err) == 1 and "unknown method 'best'" in err[-1]
+
+
+def test_model_keeps_the_rules_it_was_fitted_with():
+    series, labels = double_dip_data(n=12)
+    det = ShapeletEventDetector(sl_max=24, n_lengths=2, w_ext=4, sigma_min=0.2)
+    det.fit(series, labels)
+    data = json.loads(json.dumps(det.to_dict()))
+    assert data["rules"] == det.rules() == {
+        "selection": "gain",
+        "detection": "minima",
+        "count_cap": True,
+    }
+    # the same file read by a library whose method stands for other rules:
+    # the stored rules become overrides and the model detects as it did
+    back = model_from_dict(data, ShapeletEventDetector)
+    assert back.get_params() == det.get_params()
+    older = json.loads(json.dumps(data))
+    older["rules"]["detection"] = "excursion"
+    pinned = model_from_dict(older, ShapeletEventDetector)
+    assert pinned.rules()["detection"] == "excursion" and pinned.detection == "excursion"
+    excursion = ShapeletEventDetector(**{**det.get_params(), "detection": "excursion"})
+    excursion.__dict__.update({k: v for k, v in det.__dict__.items() if k.endswith("_")})
+    for x in series:
+        assert pinned.detect(x) == excursion.detect(x)
+    paper = ShapeletEventDetector(sl_max=24, n_lengths=2, w_ext=4, sigma_min=0.2, method="paper")
+    assert "rules" not in paper.fit(series, labels).to_dict()
+    for rules, message in (
+        ({"shape": "x"}, r"unknown rules \['shape'\]"),
+        ({"detection": "peaks"}, "detection must be one of"),
+        ({"count_cap": None}, "count_cap must not be null"),
+        ([1], "'rules' must be an object"),
+    ):
+        with pytest.raises(ModelError, match=message):
+            model_from_dict({**data, "rules": rules}, ShapeletEventDetector)

@@ -1,4 +1,4 @@
-"""Saving and loading fitted models as versioned JSON (SPEC §2.2).  No pickle.
+"""Saving and loading fitted models as versioned JSON (docs/formats.md, "Model JSON").  No pickle.
 
 Schema (version 1)::
 
@@ -40,6 +40,7 @@ from mtshapelets._atomic import atomic_open
 from mtshapelets._bank import SigmaMin, sigma_json
 from mtshapelets._config import MODEL_SCHEMA_VERSION
 from mtshapelets._params import PARAMS, TuneGrid, tune_points
+from mtshapelets._rules import rules
 from mtshapelets._tuning import tuning_to_dict
 from mtshapelets.errors import ModelError
 from mtshapelets.shapelet import Shapelet
@@ -103,6 +104,8 @@ def model_to_dict(det: Any) -> dict[str, Any]:
         },
         "classes": classes,
     }
+    if det.method != "paper":  # paper models stay byte-identical to earlier releases
+        out["rules"] = rules(det.get_params())
     tuning = tuning_to_dict(det)
     if tuning is not None:  # only tuned models have it: others stay byte-identical
         out["tuning"] = tuning
@@ -312,6 +315,36 @@ def _read_caps(classes: dict, where: str) -> dict[str, int]:
     }
 
 
+def _pin_rules(params: dict[str, Any], data: dict, where: str) -> dict[str, Any]:
+    """Return ``params`` with the rules the file was fitted with pinned as overrides.
+
+    A model stores the rules its method stood for when it was written
+    (``rules``); where this library's method now stands for other ones, the
+    stored rule is set as an override, so a loaded model detects as it did.
+    """
+    stored = data.get("rules")
+    if stored is None:
+        return params
+    if not isinstance(stored, dict):
+        raise ModelError(f"{where}: 'rules' must be an object")
+    now = rules({"method": "paper", **params})
+    unknown = sorted(set(stored) - set(now))
+    if unknown:
+        raise ModelError(f"{where}: rules: unknown rules {unknown}; known: {sorted(now)}")
+    by_name = {p.name: p for p in PARAMS}
+    out = dict(params)
+    for name, value in stored.items():
+        try:
+            by_name[name].check(value)
+        except ValueError as exc:
+            raise ModelError(f"{where}: rules: {exc}") from None
+        if value is None:
+            raise ModelError(f"{where}: rules: {name} must not be null")
+        if value != now[name]:
+            out[name] = value
+    return out
+
+
 def _check_header(data: Any, where: str) -> None:
     if not isinstance(data, dict):
         raise ModelError(f"{where}: top level must be a JSON object")
@@ -336,7 +369,7 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
     :class:`~mtshapelets.ModelError` line that names the field.
     """
     _check_header(data, where)
-    det = cls(**_read_params(data, where))
+    det = cls(**_pin_rules(_read_params(data, where), data, where))
     n_dims = _int(_get(data, "n_dims", where), f"{where}: n_dims", 1)
     sigma_min = _read_sigma_min(_get(data, "sigma_min", where), n_dims, where)
     if isinstance(det.sigma_min, list) and len(det.sigma_min) != n_dims:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import sys
 import time
 from collections.abc import Iterator
@@ -78,6 +79,19 @@ def compile_notice(stream: TextIO | None = None) -> Iterator[dict[str, float]]:
         n = tally["kernels"]
         stream.write(f"compiled {n} kernel{'s' if n > 1 else ''} in {tally['seconds']:.1f} s\n")
         stream.flush()
+
+
+def silence_stdout() -> None:
+    """Point standard output at the null device (after a broken pipe).
+
+    The reader of a pipe went away (``mtshapelets detect ... | head``); the
+    interpreter would otherwise fail again flushing ``sys.stdout`` at exit.
+    """
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 def load_dataset(path: str):

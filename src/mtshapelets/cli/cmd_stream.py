@@ -54,13 +54,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import warnings
 from collections.abc import Iterable, Iterator
 from typing import IO, Any
 
 import numpy as np
+
+from mtshapelets.cli._common import silence_stdout
 
 HELP = "detect events online: feed a bag or CSV lines on stdin, print events as JSON lines"
 
@@ -404,10 +405,6 @@ def run(args: argparse.Namespace) -> int:
             _stream_csv(args, det, rate, printer)
     except BrokenPipeError:
         # the reader went away (e.g. `| head`): stop quietly
-        try:
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-        except (OSError, ValueError, AttributeError):
-            pass
+        silence_stdout()
         return 0
     return 0

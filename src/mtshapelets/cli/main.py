@@ -85,6 +85,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("mtshapelets: interrupted\n")
         return 130
+    except BrokenPipeError:
+        # the reader of stdout went away (`| head`): what it wanted was printed
+        from mtshapelets.cli._common import silence_stdout
+
+        silence_stdout()
+        return 0
     except (MtsError, ValueError, OSError, MemoryError, RecursionError) as exc:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         if isinstance(exc, OSError) and exc.filename is not None and str(exc.filename) not in msg:
