@@ -14,6 +14,7 @@ import numpy as np
 
 from mtshapelets._kernels import distance as _kd
 from mtshapelets._kernels import stats as _ks
+from mtshapelets._kernels import sweep as _ksw
 
 METRICS = ("manhattan", "euclidean")
 
@@ -224,7 +225,7 @@ class SeriesBank:
             return np.empty((0, len(self)))
         mean, inv = self.stats(int(q.shape[2]))
         qp = pad_block(q)
-        out = _kd.bmd_bank(
+        out = _ksw.bmd_bank(
             qp,
             dims,
             self.data,

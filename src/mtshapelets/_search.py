@@ -27,6 +27,7 @@ from mtshapelets import _supervision
 from mtshapelets._bank import SeriesBank, SigmaMin, check_sigma_min, pad_block, znorm_candidates
 from mtshapelets._kernels import matches as _km
 from mtshapelets._kernels import stats as _ks
+from mtshapelets._kernels import sweep as _ksw
 from mtshapelets._kernels import threshold as _kt
 from mtshapelets._kernels import windows as _kw
 from mtshapelets.candidates import PRUNING, bank_extrema, class_candidates, cluster_sets
@@ -539,7 +540,7 @@ def match_counts(
     q = pad_block(znorm_candidates(values, bank.sigma_min))
     deltas = np.array([s.delta for s in shapelets])
     deltas = np.concatenate([deltas, np.full(q.shape[0] - deltas.shape[0], deltas[-1])])
-    out = _km.count_bank(
+    out = _ksw.count_bank(
         q,
         np.array(first.dims, dtype=np.int64),
         bank.data,

@@ -32,7 +32,7 @@ import numba
 import numpy as np
 
 from mtshapelets._bank import SeriesBank, pad_block, znorm_candidates
-from mtshapelets._kernels import matches as _km
+from mtshapelets._kernels import sweep as _ksw
 from mtshapelets.candidates import CandidateSet
 from mtshapelets.dataset import Dataset
 from mtshapelets.errors import DataError
@@ -220,7 +220,7 @@ def place_matches(
     deltas = np.array([s.delta for s in shapelets])
     deltas = np.concatenate([deltas, np.full(q.shape[0] - deltas.shape[0], deltas[-1])])
     kind, param, euclid = rule
-    out = _km.place_bank(
+    out = _ksw.place_bank(
         q,
         np.array(first.dims, dtype=np.int64),
         bank.data,

@@ -21,11 +21,9 @@ Two further rules serve the default learner (``docs/decisions/learner-rules.md``
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from mtshapelets._bank import SigmaMin, kernel_array
-from mtshapelets._config import NJIT_FLAGS
-from mtshapelets._kernels.matches import excursion_offsets
+from mtshapelets._kernels.matches import excursion_offsets, minima_offsets
 from mtshapelets.distance import distance_profile
 from mtshapelets.shapelet import Event, Shapelet
 
@@ -91,26 +89,6 @@ def apply_cap(events: list[Event], cap: int | None) -> list[Event]:
     return [events[i] for i in sorted(keep)]
 
 
-@njit(**NJIT_FLAGS)
-def _relative_minima(d: np.ndarray, order: int) -> np.ndarray:
-    m = d.shape[0]
-    out = np.empty(m, dtype=np.int64)
-    n_out = 0
-    for i in range(1, m - 1):
-        v = d[i]
-        ok = True
-        lo = max(0, i - order)
-        hi = min(m - 1, i + order)
-        for j in range(lo, hi + 1):
-            if j != i and not v < d[j]:
-                ok = False
-                break
-        if ok:
-            out[n_out] = i
-            n_out += 1
-    return out[:n_out]
-
-
 def relative_minima(profile: np.ndarray, order: int) -> np.ndarray:
     """Offsets of the strict relative minima of ``profile`` (argrelmin, mode="clip").
 
@@ -126,7 +104,7 @@ def relative_minima(profile: np.ndarray, order: int) -> np.ndarray:
         raise ValueError(f"profile must be 1-D, got shape {d.shape}")
     if order < 1:
         raise ValueError(f"order must be >= 1, got {order}")
-    return _relative_minima(d, int(order))
+    return minima_offsets(d, int(order))
 
 
 def detect_shapelet(

@@ -153,19 +153,15 @@ def _pool_pass(
         lo = abs(a - r) - _TRI_SLACK
         hi = a + r + _TRI_SLACK
         if hi <= d_max or lo > d_max:
+            # decided by the bounds: joins at distance at most hi, or stays
             later[n_later] = t
             lower[n_later] = lo
             n_later += 1
-            if hi <= d_max:
-                home[i] = j
-                home_d[i] = hi
-            else:
-                stay[m] = i
-                m += 1
-            continue
-        d = dist_window(data, mean, inv, dims, positions[i], length, centre, euclid)
-        d_pool[t] = d
-        best = min(best, d)
+            d = hi
+        else:
+            d = dist_window(data, mean, inv, dims, positions[i], length, centre, euclid)
+            d_pool[t] = d
+            best = min(best, d)
         if d <= d_max:
             home[i] = j
             home_d[i] = d

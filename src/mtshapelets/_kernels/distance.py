@@ -1,4 +1,4 @@
-"""Distance profiles and best match distances (Eq. 1) over a bank of series.
+"""Distance profiles (Eq. 1) of blocks of candidates on the windows of a series.
 
 Layout conventions (chosen for the inner loop, never exposed publicly):
 
@@ -11,7 +11,8 @@ Layout conventions (chosen for the inner loop, never exposed publicly):
   is compared with.
 
 Each series's z-normalised windows are built once (``fill_windows``) and
-swept by every candidate; the hot loop runs over window offsets ``i``
+swept by every candidate (:func:`mtshapelets._kernels.sweep.sweep_bank`, the
+loop over a bank); the hot loop runs over window offsets ``i``
 (contiguous, SIMD-friendly) for a block of four candidates and four shapelet
 positions at once.  Sums run in a fixed order, so results do
 not depend on the number of threads.
@@ -20,9 +21,9 @@ not depend on the number of threads.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
+from mtshapelets._config import NJIT_FLAGS
 
 BLOCK = 4
 
@@ -182,62 +183,6 @@ def balanced_groups(cost: np.ndarray, n_groups: int) -> tuple[np.ndarray, np.nda
         items[fill[group[i]]] = i
         fill[group[i]] += 1
     return ptr, items
-
-
-@njit(**NJIT_PARALLEL_FLAGS)
-def bmd_bank(
-    q: np.ndarray,
-    dims: np.ndarray,
-    data: np.ndarray,
-    mean: np.ndarray,
-    inv: np.ndarray,
-    offsets: np.ndarray,
-    lengths: np.ndarray,
-    euclid: bool,
-    n_groups: int,
-) -> np.ndarray:
-    """BMD of every candidate against every series: ``(C, N)``.
-
-    ``q.shape[0]`` must be a multiple of :data:`BLOCK` (pad with copies).
-    A series shorter than the candidate gets ``+inf``.  Each series's
-    z-normalised windows are built once and swept by every candidate; the
-    series are dealt to ``n_groups`` groups (one per thread) by their number
-    of windows (:func:`balanced_groups`).  Every output cell is computed by
-    exactly one task in a fixed order, so results do not depend on the
-    grouping.
-    """
-    n_cand = q.shape[0]
-    k = q.shape[1]
-    length = q.shape[2]
-    cells = length * k
-    n_series = offsets.shape[0]
-    out = np.empty((n_cand, n_series))
-    n_windows = np.maximum(lengths - length + 1, 0).astype(np.float64)
-    ptr, items = balanced_groups(n_windows, max(1, min(n_groups, n_series)))
-    max_nw = max(1, int(n_windows.max())) if n_series > 0 else 1
-    for g in prange(ptr.shape[0] - 1):
-        # one buffer per group, reused by its series
-        z_buf = np.empty(k * length * max_nw)
-        acc_buf = np.empty(BLOCK * max_nw)
-        for t in range(ptr[g], ptr[g + 1]):
-            e = items[t]
-            nw = lengths[e] - length + 1
-            if nw <= 0:
-                for c in range(n_cand):
-                    out[c, e] = np.inf
-                continue
-            z = z_buf[: k * length * nw].reshape((k, length, nw))
-            fill_windows(data, mean, inv, dims, offsets[e], nw, length, z)
-            acc = acc_buf[: BLOCK * nw].reshape((BLOCK, nw))
-            for c0 in range(0, n_cand, BLOCK):
-                _block_profiles(q, c0, z, nw, euclid, acc)
-                for b in range(BLOCK):
-                    best = acc[b, 0]
-                    for i in range(1, nw):
-                        if acc[b, i] < best:
-                            best = acc[b, i]
-                    out[c0 + b, e] = np.sqrt(best / cells) if euclid else best / cells
-    return out
 
 
 @njit(**NJIT_FLAGS)

@@ -9,18 +9,18 @@ Two rules turn a distance profile into matches (events):
   ``delta``, runs separated by at most ``gap`` offsets at or above ``delta``
   merged, gives one match at the run's smallest distance (the first on ties).
 
-:func:`count_bank` counts the matches of many candidates in every series of a
-bank with the arithmetic of :func:`mtshapelets._kernels.distance.bmd_bank`,
-so the counts are those :func:`mtshapelets.detection.detect_shapelet` finds.
+:func:`mtshapelets._kernels.sweep.count_bank` counts the matches of many
+candidates in every series of a bank with these rules and the arithmetic of
+:func:`~mtshapelets._kernels.sweep.bmd_bank`, so the counts are those
+:func:`mtshapelets.detection.detect_shapelet` finds.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
-from mtshapelets._kernels.distance import BLOCK, _block_profiles, balanced_groups, fill_windows
+from mtshapelets._config import NJIT_FLAGS
 
 RULE_MINIMA = 0
 RULE_EXCURSION = 1
@@ -58,93 +58,76 @@ def excursion_offsets(prof: np.ndarray, delta: float, gap: int) -> np.ndarray:
 
 
 @njit(**NJIT_FLAGS)
-def _count_minima(acc: np.ndarray, nw: int, scale: float, euclid: bool, delta: float, order: int):
-    """Strict relative minima of order ``order`` of the clipped profile in ``acc[:nw]``."""
-    clipped = np.empty(nw)
+def _is_minimum(d: np.ndarray, i: int, order: int) -> bool:
+    """Whether ``d[i]`` is strictly below every other ``d[j]``, ``|j - i| <= order``."""
+    v = d[i]
+    for j in range(max(0, i - order), min(d.shape[0] - 1, i + order) + 1):
+        if j != i and not v < d[j]:
+            return False
+    return True
+
+
+@njit(**NJIT_FLAGS)
+def minima_offsets(d: np.ndarray, order: int) -> np.ndarray:
+    """Offsets of the strict relative minima of order ``order`` of ``d`` (argrelmin, clip).
+
+    The first and last offsets never qualify.
+    """
+    m = d.shape[0]
+    out = np.empty(m, dtype=np.int64)
+    n_out = 0
+    for i in range(1, m - 1):
+        if _is_minimum(d, i, order):
+            out[n_out] = i
+            n_out += 1
+    return out[:n_out]
+
+
+@njit(**NJIT_FLAGS)
+def _profile(acc: np.ndarray, nw: int, scale: float, euclid: bool) -> np.ndarray:
+    """Turn the un-normalised sums ``acc[:nw]`` into a distance profile (a new array)."""
+    prof = np.empty(nw)
     for i in range(nw):
         v = acc[i] / scale
         if euclid:
             v = np.sqrt(v)
-        clipped[i] = v if v < delta else delta
-    n = 0
-    for i in range(1, nw - 1):
-        v = clipped[i]
-        ok = True
-        for j in range(max(0, i - order), min(nw - 1, i + order) + 1):
-            if j != i and not v < clipped[j]:
-                ok = False
-                break
-        if ok:
-            n += 1
-    return n
+        prof[i] = v
+    return prof
 
 
 @njit(**NJIT_FLAGS)
-def _count_excursions(acc: np.ndarray, nw: int, scale: float, euclid: bool, delta: float, gap: int):
-    """Below-``delta`` runs (merged across ``gap``) of the profile in ``acc[:nw]``."""
+def _clip(prof: np.ndarray, delta: float) -> np.ndarray:
+    """Clip ``prof`` at ``delta`` in place (a NaN becomes ``delta``); return it."""
+    for i in range(prof.shape[0]):
+        if not prof[i] < delta:
+            prof[i] = delta
+    return prof
+
+
+@njit(**NJIT_FLAGS)
+def _count_matches(
+    acc: np.ndarray, nw: int, scale: float, euclid: bool, delta: float, rule: tuple[int, int]
+) -> int:
+    """Count the matches of the profile in ``acc[:nw]``, ``rule = (RULE_*, order or gap)``."""
+    kind, param = rule
     n = 0
-    last = -gap - 2
+    if kind == RULE_MINIMA:
+        clipped = _clip(_profile(acc, nw, scale, euclid), delta)
+        for i in range(1, nw - 1):
+            if _is_minimum(clipped, i, param):
+                n += 1
+        return n
+    # below-delta runs, merged across gaps of at most param offsets
+    last = -param - 2
     for i in range(nw):
         v = acc[i] / scale
         if euclid:
             v = np.sqrt(v)
         if v < delta:
-            if i - last - 1 > gap:
+            if i - last - 1 > param:
                 n += 1
             last = i
     return n
-
-
-@njit(**NJIT_PARALLEL_FLAGS)
-def count_bank(
-    q: np.ndarray,
-    dims: np.ndarray,
-    data: np.ndarray,
-    stats: tuple[np.ndarray, np.ndarray],
-    bank: tuple[np.ndarray, np.ndarray],
-    deltas: np.ndarray,
-    rule: tuple[int, int, bool],
-    n_groups: int,
-) -> np.ndarray:
-    """Count the matches ``(C, N)`` of every candidate (threshold ``deltas[c]``) in every series.
-
-    ``q``, ``dims``, ``data`` as in ``bmd_bank`` (``q.shape[0]`` a multiple
-    of :data:`BLOCK`); ``stats = (mean, inv)``, ``bank = (offsets, lengths)``;
-    ``rule = (RULE_*, order or gap, euclid)``.  A series shorter than the
-    candidate has no match.
-    """
-    mean, inv = stats
-    offsets, lengths = bank
-    kind, param, euclid = rule
-    n_cand = q.shape[0]
-    k = q.shape[1]
-    length = q.shape[2]
-    scale = float(length * k)
-    n_series = offsets.shape[0]
-    out = np.zeros((n_cand, n_series), dtype=np.int64)
-    n_windows = np.maximum(lengths - length + 1, 0).astype(np.float64)
-    ptr, items = balanced_groups(n_windows, max(1, min(n_groups, n_series)))
-    max_nw = max(1, int(n_windows.max())) if n_series > 0 else 1
-    for g in prange(ptr.shape[0] - 1):
-        z_buf = np.empty(k * length * max_nw)
-        acc_buf = np.empty(BLOCK * max_nw)
-        for t in range(ptr[g], ptr[g + 1]):
-            e = items[t]
-            nw = lengths[e] - length + 1
-            if nw <= 0:
-                continue
-            z = z_buf[: k * length * nw].reshape((k, length, nw))
-            fill_windows(data, mean, inv, dims, offsets[e], nw, length, z)
-            acc = acc_buf[: BLOCK * nw].reshape((BLOCK, nw))
-            for c0 in range(0, n_cand, BLOCK):
-                _block_profiles(q, c0, z, nw, euclid, acc)
-                for b in range(BLOCK):
-                    if kind == RULE_MINIMA:
-                        n = _count_minima(acc[b], nw, scale, euclid, deltas[c0 + b], param)
-                    else:
-                        n = _count_excursions(acc[b], nw, scale, euclid, deltas[c0 + b], param)
-                    out[c0 + b, e] = n
-    return out
 
 
 @njit(**NJIT_FLAGS)
@@ -153,30 +136,10 @@ def _profile_offsets(
 ) -> np.ndarray:
     """Offsets of the matches of the profile in ``acc[:nw]``, ``rule = (RULE_*, param, cap)``."""
     kind, param, cap = rule
-    prof = np.empty(nw)
-    for i in range(nw):
-        v = acc[i] / scale
-        if euclid:
-            v = np.sqrt(v)
-        prof[i] = v
+    prof = _profile(acc, nw, scale, euclid)
     if kind == RULE_EXCURSION:
         return _capped(excursion_offsets(prof, delta, param), prof, cap)
-    out = np.empty(nw, dtype=np.int64)
-    n = 0
-    for i in range(nw):
-        if not prof[i] < delta:
-            prof[i] = delta
-    for i in range(1, nw - 1):
-        v = prof[i]
-        ok = True
-        for j in range(max(0, i - param), min(nw - 1, i + param) + 1):
-            if j != i and not v < prof[j]:
-                ok = False
-                break
-        if ok:
-            out[n] = i
-            n += 1
-    return _capped(out[:n], prof, cap)
+    return _capped(minima_offsets(_clip(prof, delta), param), prof, cap)
 
 
 @njit(**NJIT_FLAGS)
@@ -212,61 +175,3 @@ def matched_count(preds: np.ndarray, trues: np.ndarray, window: float) -> int:
         if abs(preds[best] - e) < window:
             claimed[best] = True
     return int(claimed.sum())
-
-
-@njit(**NJIT_PARALLEL_FLAGS)
-def place_bank(
-    q: np.ndarray,
-    dims: np.ndarray,
-    data: np.ndarray,
-    stats: tuple[np.ndarray, np.ndarray],
-    bank: tuple[np.ndarray, np.ndarray],
-    deltas: np.ndarray,
-    rule: tuple[int, int, bool],
-    events: tuple[np.ndarray, np.ndarray],
-    cap: int,
-    n_groups: int,
-) -> np.ndarray:
-    """Count matches and matched true events ``(C, N, 2)`` of every candidate per series.
-
-    As :func:`count_bank`, and ``events = (ptr, idx)``: the CSR of the
-    sorted true event indices of each series; ``cap > 0`` keeps the ``cap``
-    matches of smallest distance per series (``detection.apply_cap``).  ``out[c, e, 0]`` holds the
-    matches (events at ``offset + l // 2``), ``out[c, e, 1]`` how many of
-    them Alg. 7 pairs with a true event within ``l`` samples.
-    """
-    mean, inv = stats
-    offsets, lengths = bank
-    kind, param, euclid = rule
-    ev_ptr, ev_idx = events
-    n_cand = q.shape[0]
-    k = q.shape[1]
-    length = q.shape[2]
-    half = length // 2
-    scale = float(length * k)
-    n_series = offsets.shape[0]
-    out = np.zeros((n_cand, n_series, 2), dtype=np.int64)
-    n_windows = np.maximum(lengths - length + 1, 0).astype(np.float64)
-    ptr, items = balanced_groups(n_windows, max(1, min(n_groups, n_series)))
-    max_nw = max(1, int(n_windows.max())) if n_series > 0 else 1
-    for g in prange(ptr.shape[0] - 1):
-        z_buf = np.empty(k * length * max_nw)
-        acc_buf = np.empty(BLOCK * max_nw)
-        for t in range(ptr[g], ptr[g + 1]):
-            e = items[t]
-            nw = lengths[e] - length + 1
-            if nw <= 0:
-                continue
-            trues = ev_idx[ev_ptr[e] : ev_ptr[e + 1]]
-            z = z_buf[: k * length * nw].reshape((k, length, nw))
-            fill_windows(data, mean, inv, dims, offsets[e], nw, length, z)
-            acc = acc_buf[: BLOCK * nw].reshape((BLOCK, nw))
-            for c0 in range(0, n_cand, BLOCK):
-                _block_profiles(q, c0, z, nw, euclid, acc)
-                for b in range(BLOCK):
-                    found = _profile_offsets(
-                        acc[b], nw, scale, euclid, deltas[c0 + b], (kind, param, cap)
-                    )
-                    out[c0 + b, e, 0] = found.shape[0]
-                    out[c0 + b, e, 1] = matched_count(found + half, trues, float(length))
-    return out

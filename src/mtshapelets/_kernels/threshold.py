@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mtshapelets._config import NJIT_FLAGS, NJIT_PARALLEL_FLAGS
+from mtshapelets._config import NJIT_FLAGS
+from mtshapelets._kernels.compile import parallel_and_serial, serial_below
 
 SQRT_2PI = np.sqrt(2.0 * np.pi)
 
@@ -411,7 +412,6 @@ def _train_outputs(c: int):
     return np.empty(c), np.empty(c), np.empty(c), np.empty(c, dtype=np.int64)
 
 
-@njit(**NJIT_PARALLEL_FLAGS)
 def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float):
     """:func:`train_one` for every row of ``dmat`` ``(C, N)`` with the same ``floor``."""
     out = _train_outputs(dmat.shape[0])
@@ -420,13 +420,7 @@ def train_many(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floo
     return out
 
 
-@njit(**NJIT_FLAGS)
-def train_many_serial(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float):
-    """:func:`train_many` in the calling thread (each row computed the same way)."""
-    out = _train_outputs(dmat.shape[0])
-    for i in range(dmat.shape[0]):
-        _train_row(dmat, y, density_of_negatives, floor, i, out)
-    return out
+train_many, train_many_serial = parallel_and_serial(train_many)
 
 
 #: below this many distances a call of :func:`train_rows` or
@@ -434,24 +428,8 @@ def train_many_serial(dmat: np.ndarray, y: np.ndarray, density_of_negatives: boo
 #: a millisecond) is less than waking the thread pool costs on a busy machine
 SERIAL_BELOW = 32_768
 
-
-def train_rows(dmat: np.ndarray, y: np.ndarray, density_of_negatives: bool, floor: float):
-    """:func:`train_many`, serial for small ``dmat`` (:data:`SERIAL_BELOW`); same results."""
-    kern = train_many_serial if dmat.size < SERIAL_BELOW else train_many
-    return kern(dmat, y, density_of_negatives, floor)
-
-
-def gain_upper_bounds(
-    dmat: np.ndarray,
-    owner: np.ndarray,
-    ys: np.ndarray,
-    pos_rest: np.ndarray,
-    neg_rest: np.ndarray,
-    stop: np.ndarray,
-) -> np.ndarray:
-    """:func:`gain_upper_bounds_owned`, serial for small ``dmat``; same results."""
-    kern = gain_upper_bounds_serial if dmat.size < SERIAL_BELOW else gain_upper_bounds_owned
-    return kern(dmat, owner, ys, pos_rest, neg_rest, stop)
+#: :func:`train_many`, serial for small ``dmat`` (:data:`SERIAL_BELOW`); same results
+train_rows = serial_below(train_many, train_many_serial, SERIAL_BELOW)
 
 
 @njit(**NJIT_FLAGS)
@@ -521,7 +499,6 @@ def gain_upper_bound(
     return best
 
 
-@njit(**NJIT_PARALLEL_FLAGS)
 def gain_upper_bounds_owned(
     dmat: np.ndarray,
     owner: np.ndarray,
@@ -543,18 +520,9 @@ def gain_upper_bounds_owned(
     return out
 
 
-@njit(**NJIT_FLAGS)
-def gain_upper_bounds_serial(
-    dmat: np.ndarray,
-    owner: np.ndarray,
-    ys: np.ndarray,
-    pos_rest: np.ndarray,
-    neg_rest: np.ndarray,
-    stop: np.ndarray,
-) -> np.ndarray:
-    """:func:`gain_upper_bounds_owned` in the calling thread (each row the same way)."""
-    out = np.empty(dmat.shape[0])
-    for i in range(dmat.shape[0]):
-        k = owner[i]
-        out[i] = gain_upper_bound(dmat[i], ys[k], pos_rest[k], neg_rest[k], stop[k])
-    return out
+gain_upper_bounds_owned, gain_upper_bounds_serial = parallel_and_serial(
+    gain_upper_bounds_owned, "gain_upper_bounds_serial"
+)
+
+#: :func:`gain_upper_bounds_owned`, serial for small ``dmat``; same results
+gain_upper_bounds = serial_below(gain_upper_bounds_owned, gain_upper_bounds_serial, SERIAL_BELOW)
