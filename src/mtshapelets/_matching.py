@@ -29,8 +29,45 @@ import numpy as np
 __all__ = ["MatchResult", "match_events"]
 
 
+def _ratio(num: int, den: int) -> float:
+    return num / den if den > 0 else float("nan")
+
+
+class EventCounts:
+    """What true positives, false positives and false negatives give (Eq. 5-9).
+
+    The one arithmetic of a matching (:class:`MatchResult`) and of the summed
+    metrics of a class (:class:`mtshapelets.evaluation.ClassMetrics`); a
+    subclass has ``tp``, ``fp`` and ``fn``.
+    """
+
+    tp: int
+    fp: int
+    fn: int
+
+    @property
+    def n_predicted(self) -> int:
+        """Number of predictions (``TP + FP``)."""
+        return self.tp + self.fp
+
+    @property
+    def n_true(self) -> int:
+        """Number of true events (``TP + FN``)."""
+        return self.tp + self.fn
+
+    @property
+    def precision(self) -> float:
+        """``TP / (TP + FP)`` (Eq. 8); ``nan`` without any prediction."""
+        return _ratio(self.tp, self.n_predicted)
+
+    @property
+    def recall(self) -> float:
+        """``TP / (TP + FN)`` (Eq. 9); ``nan`` without any true event."""
+        return _ratio(self.tp, self.n_true)
+
+
 @dataclass(frozen=True)
-class MatchResult:
+class MatchResult(EventCounts):
     """Outcome of matching the predictions of one class in one series.
 
     Parameters
@@ -67,16 +104,6 @@ class MatchResult:
     def fn(self) -> int:
         """False negatives: true events minus TP (Eq. 6)."""
         return len(self.unmatched_true)
-
-    @property
-    def n_predicted(self) -> int:
-        """Number of predictions."""
-        return self.tp + self.fp
-
-    @property
-    def n_true(self) -> int:
-        """Number of true events."""
-        return self.tp + self.fn
 
     @property
     def abs_delta(self) -> int:

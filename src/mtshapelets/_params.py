@@ -68,6 +68,11 @@ class Domain:
         """The allowed strings of a closed set (argparse ``choices``), else ``None``."""
         return None
 
+    @property
+    def metavar(self) -> str | None:
+        """Placeholder of the value in the CLI help, where the domain names one."""
+        return None
+
 
 def _is_int(value: object) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
@@ -317,6 +322,11 @@ class Choice(Domain):
     def choices(self) -> tuple[str, ...] | None:
         return None if self.noun is not None else self.values
 
+    @property
+    def metavar(self) -> str | None:
+        """``{a,b}`` where the command line parses the value itself (argparse's own form)."""
+        return "{" + ",".join(self.values) + "}" if self.noun is not None else None
+
 
 @dataclass(frozen=True)
 class Switch(Domain):
@@ -534,7 +544,8 @@ class Param:
     flag : str or None
         Command-line option of ``fit`` and ``evaluate``; ``None``: not on the CLI.
     metavar : str or None
-        Placeholder in the CLI help (``None`` for a choice).
+        Placeholder in the CLI help; ``None``: the domain's (``{a,b}`` for a
+        choice, see :attr:`cli_metavar`).
     default_text : str or None
         How the CLI help states the default; ``None``: ``(default <default>)``.
     json_key : str or None
@@ -588,9 +599,26 @@ class Param:
         """The value of a model file without the key (``legacy``, else the default)."""
         return self.default if self.legacy is None else self.legacy
 
+    @property
+    def cli_metavar(self) -> str | None:
+        """Placeholder of the value in the CLI help: ``metavar``, else the domain's."""
+        return self.metavar or self.domain.metavar
+
     def cli_help(self) -> str:
         """Return the help line of the command-line option, default included."""
         return f"{self.help} ({self.default_text or f'default {self.default}'})"
+
+
+def _choice_param(name: str, values: tuple[str, ...], *, help: str, legacy: Any = None) -> Param:
+    """Declare a parameter, added after the first release, that picks one of ``values``.
+
+    The default is the first value.  The command line parses it as
+    ``--<name> {a,b}`` and names the parameter in the
+    error on a bad value (``unknown method 'x': choose one of ...``).
+    """
+    flag = "--" + name.replace("_", "-")
+    choice = Choice(values, noun=name)
+    return Param(name, choice, values[0], help, flag, omit_default=True, legacy=legacy)
 
 
 #: Every hyperparameter, in the order of ``__init__`` and of the model JSON.
@@ -710,15 +738,12 @@ PARAMS: tuple[Param, ...] = (
     ),
     # the learner (issue 12, docs/decisions/learner-rules.md); method "paper"
     # is the paper's method exactly, and its models leave every key below out
-    Param(
+    _choice_param(
         "method",
-        Choice(("default", "paper"), noun="method"),
-        "default",
-        "learner: default (the rules chosen by measurement) or paper (the paper's method exactly)",
-        "--method",
-        "{default,paper}",
-        omit_default=True,
+        ("default", "paper"),
         legacy="paper",
+        help="learner: default (the rules chosen by measurement) or paper (the paper's method "
+        "exactly)",
     ),
     Param(
         "selection",
@@ -778,15 +803,11 @@ PARAMS: tuple[Param, ...] = (
         "P",
         omit_default=True,
     ),
-    Param(
+    _choice_param(
         "supervision",
-        Choice(("presence", "timestamps"), noun="supervision"),
-        "presence",
-        "what fit learns from: presence (label sets only) or timestamps (the event times "
+        ("presence", "timestamps"),
+        help="what fit learns from: presence (label sets only) or timestamps (the event times "
         "too: candidates at them, matches scored by place)",
-        "--supervision",
-        "{presence,timestamps}",
-        omit_default=True,
     ),
 )
 

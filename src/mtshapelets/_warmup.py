@@ -128,18 +128,19 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
     Examples
     --------
     >>> names = [name for name, _, _ in kernel_signatures()]
-    >>> "distance.bmd_bank" in names and "threshold.train_many" in names
+    >>> "sweep.bmd_bank" in names and "threshold.train_many" in names
     True
     """
     from numba import types as nt
 
-    from mtshapelets import detection
     from mtshapelets._kernels import (
         cluster,
         distance,
         extrema,
+        matches,
         stats,
         streaming,
+        sweep,
         threshold,
         windows,
     )
@@ -164,7 +165,7 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
             cluster.cluster_groups,
             (f2, f2, f2, i1, i1, i1, i1, i8, f8, f8, b1),
         ),
-        ("distance.bmd_bank", distance.bmd_bank, (f3, i1, f2, f2, f2, i1, i1, b1, i8)),
+        ("sweep.bmd_bank", sweep.bmd_bank, (f3, i1, f2, f2, f2, i1, i1, b1, i8)),
         ("distance.profile_one", distance.profile_one, (f3, i1, f2, f2, f2, i8, i8, b1)),
         ("threshold.info_gain", threshold.info_gain, (f8, f8, f8, f8)),
         ("threshold.train_one", threshold.train_one, (f1, y1, b1, f8)),
@@ -180,7 +181,7 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
             threshold.gain_upper_bounds_serial,
             (f2, i1, y2, f1, f1, f1),
         ),
-        ("detection.relative_minima", detection._relative_minima, (f1, i8)),
+        ("matches.minima_offsets", matches.minima_offsets, (f1, i8)),
         # compiled by StreamingDetector with this full signature (numba's cache
         # keys on it, return type included)
         ("streaming.update_one", streaming.update_one, _SIG_ONE),
@@ -190,11 +191,13 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
 
 
 @contextlib.contextmanager
-def _compile_log() -> Iterator[list[str]]:
+def _compile_log(with_args: bool = False) -> Iterator[list[str]]:
     """Collect the names of the kernels numba compiles (top level only) inside the block.
 
     numba's ``"numba:compile"`` event fires only when it really compiles,
-    not when it loads a kernel from its cache.
+    not when it loads a kernel from its cache.  ``with_args``: each name is
+    followed by the (first 60 characters of the) argument types it was
+    compiled for.
     """
     from numba.core import event
 
@@ -209,7 +212,8 @@ def _compile_log() -> Iterator[list[str]]:
             depth[0] -= 1
             if depth[0] == 0:
                 fn = ev.data["dispatcher"].py_func
-                names.append(f"{fn.__module__}.{fn.__qualname__}")
+                args = str(ev.data["args"])[:60] if with_args else ""
+                names.append(f"{fn.__module__}.{fn.__qualname__}{args}")
 
     with event.install_listener("numba:compile", _Listener()):
         yield names
@@ -243,11 +247,10 @@ def _check_data(n_dims: int, seed: int) -> tuple[list[np.ndarray], list[frozense
     return series, labels
 
 
-def _exercise(n_dims: int) -> None:
-    """Fit, detect, predict, transform and stream once on tiny data (every public kernel path)."""
+def _use(series: list[np.ndarray], labels: list[frozenset[str]]) -> Any:
+    """Fit, detect, predict and stream once on ``series`` (every public kernel path)."""
     from mtshapelets.detector import ShapeletEventDetector
 
-    series, labels = _check_data(n_dims, seed=n_dims)
     det = ShapeletEventDetector(sl_max=10, n_lengths=2, w_ext=3).fit(series, labels)
     det.detect(series[0])
     det.predict(series[:2])
@@ -256,6 +259,12 @@ def _exercise(n_dims: int) -> None:
     for row in series[1][20:25]:
         stream.update(row)
     stream.finish()
+    return det
+
+
+def _exercise(n_dims: int) -> None:
+    """:func:`_use` on tiny synthetic data of ``n_dims`` dimensions."""
+    _use(*_check_data(n_dims, seed=n_dims))
 
 
 def warmup(check: bool = True, progress: Callable[[str], None] | None = None) -> WarmupReport:

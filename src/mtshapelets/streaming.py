@@ -177,6 +177,17 @@ class TimedEvent(Event):
 
     time: float = math.nan
 
+    @classmethod
+    def shifted(cls, event: Event, base: int, time: float) -> TimedEvent:
+        """Return ``event`` (indexed from grid sample ``base``) at ``base + index``, timed.
+
+        Examples
+        --------
+        >>> TimedEvent.shifted(Event("push", 2, 0.12, 16), 40, 101.68)
+        TimedEvent(label='push', index=42, distance=0.12, latency=16, time=101.68)
+        """
+        return cls(event.label, base + event.index, event.distance, event.latency, float(time))
+
 
 @dataclass(frozen=True)
 class Gap:
@@ -721,14 +732,11 @@ class StreamingDetector:
     def _as_timed_block(self, x: object, t: object) -> tuple[np.ndarray, np.ndarray]:
         """``x`` as a finite ``(B, D)`` float block and ``t`` as finite ``(B,)`` times."""
         dd = self._n_dims
-        try:
-            arr = np.asarray(x, dtype=np.float64)
-            times = np.asarray(t, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise DataError(
-                f"update() expects a sample ({dd},) or a block (B, {dd}) of numbers and "
-                f"numeric times: {exc}"
-            ) from None
+        expects = (
+            f"update() expects a sample ({dd},) or a block (B, {dd}) of numbers and numeric times"
+        )
+        arr = _as_floats(x, expects)
+        times = _as_floats(t, expects)
         if arr.ndim == 1 and arr.shape[0] == dd:
             arr = arr[None, :]
             if times.ndim != 0:
@@ -828,41 +836,22 @@ class StreamingDetector:
         last = np.arange(max(0, tb.shape[0] - ring), tb.shape[0])
         clock.tau[(clock.base + local0 + last) % ring] = tb[last]
         first = local0 - keep
-        return [
-            TimedEvent(
-                e.label,
-                clock.base + e.index,
-                e.distance,
-                e.latency,
-                float(tau_all[e.index - first]),
-            )
-            for e in events
-        ]
+        return [TimedEvent.shifted(e, clock.base, tau_all[e.index - first]) for e in events]
 
     def _timed(self, events: list[Event]) -> list[Event]:
         """Return timed copies of events among the last samples fed (times from the ring)."""
         clock = self._clock
         assert clock is not None
-        return [
-            TimedEvent(
-                e.label,
-                clock.base + e.index,
-                e.distance,
-                e.latency,
-                float(clock.tau[(clock.base + e.index) % clock.ring]),
-            )
-            for e in events
-        ]
+        base, tau, ring = clock.base, clock.tau, clock.ring
+        return [TimedEvent.shifted(e, base, tau[(base + e.index) % ring]) for e in events]
 
     def _update_slow(self, x: object) -> list[Event]:
-        try:
-            arr = np.asarray(x, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise DataError(
-                f"update() expects a sample of shape ({self._n_dims},) or a block "
-                f"(B, {self._n_dims}) of numbers, got {type(x).__name__}: {exc}"
-            ) from None
         dd = self._n_dims
+        arr = _as_floats(
+            x,
+            f"update() expects a sample of shape ({dd},) or a block (B, {dd}) of numbers, "
+            f"got {type(x).__name__}",
+        )
         if arr.ndim == 1 and arr.shape[0] == dd:
             n = self._one(arr, self._F, self._I)
             if n < 0:
@@ -981,6 +970,14 @@ class StreamingDetector:
         # every other value is written before it is read again
         self._restart()
         self._clock = None
+
+
+def _as_floats(value: object, expects: str) -> np.ndarray:
+    """``value`` as a float64 array; a :class:`DataError` ``"<expects>: <why>"`` if it is none."""
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise DataError(f"{expects}: {exc}") from None
 
 
 def _scaled_entry(one: Callable, scale: np.ndarray) -> Callable:

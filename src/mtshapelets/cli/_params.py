@@ -91,20 +91,17 @@ def add_learning_arguments(parser: argparse.ArgumentParser) -> None:
         choices = p.domain.choices
         if choices is not None:
             g.add_argument(p.flag, dest=p.name, choices=choices, help=p.cli_help())
-        elif p.const is not None:  # the flag alone means p.const (--tune: auto)
-            g.add_argument(
-                p.flag,
-                dest=p.name,
-                nargs="?",
-                const=p.const,
-                type=arg_type(p.domain),
-                metavar=p.metavar,
-                help=p.cli_help(),
-            )
-        else:
-            g.add_argument(
-                p.flag, dest=p.name, type=arg_type(p.domain), metavar=p.metavar, help=p.cli_help()
-            )
+            continue
+        # a const: the flag alone means p.const (--tune: auto)
+        alone = {} if p.const is None else {"nargs": "?", "const": p.const}
+        g.add_argument(
+            p.flag,
+            dest=p.name,
+            type=arg_type(p.domain),
+            metavar=p.cli_metavar,
+            help=p.cli_help(),
+            **alone,
+        )
 
 
 def learning_params(args: argparse.Namespace) -> dict[str, Any]:

@@ -19,10 +19,13 @@ import time
 from pathlib import Path
 
 from mtshapelets.cli._common import command_line
-from mtshapelets.cli._params import add_quiet_argument, folds_arg, nonnegative_int, positive_int
+from mtshapelets.cli._params import folds_arg, nonnegative_int, positive_int
 from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "simulate the default data set, cross-validate, print Table I, write the report"
+
+#: reports progress on stderr: the command line gives it ``-q/--quiet``
+PROGRESS = True
 
 #: The paper's Table I parameters (its caption).
 TABLE1_PARAMS = {"d_max": 0.5, "sigma_min": 0.325, "w_ext": 25, "n_lengths": 3, "sl_max": 50}
@@ -76,7 +79,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "all (the seven rows that finish; the no-clustering rows take "
         "minutes to hours), full (all eight), off",
     )
-    add_quiet_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -17,7 +17,6 @@ from typing import Any
 from mtshapelets.cli._common import check_output_path
 from mtshapelets.cli._params import (
     add_learning_arguments,
-    add_quiet_argument,
     folds_arg,
     fraction_arg,
     learning_params,
@@ -26,6 +25,9 @@ from mtshapelets.cli._params import (
 from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "cross-validate event detection on a data set and print Table I"
+
+#: reports progress on stderr: the command line gives it ``-q/--quiet``
+PROGRESS = True
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -74,7 +76,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="cross-validate the paper's method and the default learner on the same folds "
         "and print one table of both (the other learning options apply to both)",
     )
-    add_quiet_argument(parser)
     add_learning_arguments(parser)
 
 

@@ -6,10 +6,13 @@ import argparse
 import sys
 
 from mtshapelets.cli._common import check_output_path, load_dataset
-from mtshapelets.cli._params import add_learning_arguments, add_quiet_argument, learning_params
+from mtshapelets.cli._params import add_learning_arguments, learning_params
 from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "learn one shapelet per event class from a db.csv file and save the model as JSON"
+
+#: reports progress on stderr: the command line gives it ``-q/--quiet``
+PROGRESS = True
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,7 +25,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="MODEL.json",
         help="where to write the fitted model",
     )
-    add_quiet_argument(parser)
     add_learning_arguments(parser)
 
 

@@ -20,7 +20,6 @@ from pathlib import Path
 from mtshapelets.cli._common import command_line, load_dataset
 from mtshapelets.cli._params import (
     add_learning_arguments,
-    add_quiet_argument,
     folds_arg,
     learning_params,
     nonnegative_int,
@@ -28,6 +27,9 @@ from mtshapelets.cli._params import (
 from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "write an HTML/Markdown report: data summary, Table I, Table II, figures"
+
+#: reports progress on stderr: the command line gives it ``-q/--quiet``
+PROGRESS = True
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -69,7 +71,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--sweep", metavar="SWEEP.json", help="add Fig. 6 from a 'mtshapelets sweep' result"
     )
     parser.add_argument("--title", default="mtshapelets report", help="title of the report")
-    add_quiet_argument(parser)
     add_learning_arguments(parser)
 
 

@@ -5,9 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from mtshapelets.cli._params import add_quiet_argument, nonnegative_int, positive_int
+from mtshapelets.cli._params import nonnegative_int, positive_int
 
 HELP = "simulate robot wiping episodes with labelled contact events and write them as db.csv"
+
+#: reports progress on stderr: the command line gives it ``-q/--quiet``
+PROGRESS = True
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -43,7 +46,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="PNG",
         help="also write a figure with one episode per event class (needs matplotlib)",
     )
-    add_quiet_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -17,7 +17,6 @@ from pathlib import Path
 from mtshapelets.cli._common import load_dataset, write_json
 from mtshapelets.cli._params import (
     add_learning_arguments,
-    add_quiet_argument,
     folds_arg,
     learning_params,
     nonnegative_int,
@@ -26,6 +25,9 @@ from mtshapelets.cli._params import (
 from mtshapelets.cli._progress import ProgressDisplay
 
 HELP = "cross-validate a grid of learning parameters (in parallel, locally or on Dask)"
+
+#: reports progress on stderr: the command line gives it ``-q/--quiet``
+PROGRESS = True
 
 
 def _param(text: str):
@@ -92,7 +94,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="where to write sweep.json and sweep.png (default sweep-output)",
     )
-    add_quiet_argument(parser)
     add_learning_arguments(parser)
 
 

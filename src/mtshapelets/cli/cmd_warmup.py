@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from mtshapelets.cli._params import add_quiet_argument
-
 HELP = (
     "compile every numba kernel once (run after installing or upgrading; later runs "
     "then start at once, on data of any shape)"
 )
+
+#: reports progress on stderr: the command line gives it ``-q/--quiet``
+PROGRESS = True
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -20,7 +21,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="skip the end-to-end check (a tiny fit, detect and stream on 3-D and 6-D data)",
     )
-    add_quiet_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:

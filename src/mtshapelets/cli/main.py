@@ -2,7 +2,8 @@
 
 Each subcommand lives in its own module ``mtshapelets.cli.cmd_<name>``
 defining ``HELP`` (one line), ``add_arguments(parser)`` and
-``run(args) -> int``.  Errors the user can fix print one line on stderr and
+``run(args) -> int``; one with ``PROGRESS = True`` reports progress on
+stderr and gets ``-q/--quiet`` here.  Errors the user can fix print one line on stderr and
 exit with status 2, never a traceback.
 """
 
@@ -46,6 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
         "for contact events in force measurements.",
     )
     from mtshapelets import __version__
+    from mtshapelets.cli._params import add_quiet_argument
 
     parser.add_argument("--version", action="version", version=f"mtshapelets {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -59,6 +61,8 @@ def build_parser() -> argparse.ArgumentParser:
             raise
         p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
+        if getattr(mod, "PROGRESS", False):
+            add_quiet_argument(p)
         p.set_defaults(_run=mod.run)
     return parser
 

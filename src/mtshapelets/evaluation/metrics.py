@@ -24,7 +24,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from mtshapelets._matching import match_events
+from mtshapelets._matching import EventCounts, match_events
 from mtshapelets.errors import DataError
 
 __all__ = [
@@ -39,12 +39,8 @@ __all__ = [
 _NAN = float("nan")
 
 
-def _ratio(num: int, den: int) -> float:
-    return num / den if den > 0 else _NAN
-
-
 @dataclass(frozen=True)
-class ClassMetrics:
+class ClassMetrics(EventCounts):
     """Summed counts of one event class over a set of test episodes.
 
     Parameters
@@ -85,25 +81,10 @@ class ClassMetrics:
     no_shapelet: int = 0
     unscored: int = 0
 
-    @property
-    def events(self) -> int:
-        """Number of true events (``TP + FN``)."""
-        return self.tp + self.fn
-
-    @property
-    def predictions(self) -> int:
-        """Number of predicted events (``TP + FP``)."""
-        return self.tp + self.fp
-
-    @property
-    def precision(self) -> float:
-        """``TP / (TP + FP)`` (Eq. 8); ``nan`` without any prediction."""
-        return _ratio(self.tp, self.tp + self.fp)
-
-    @property
-    def recall(self) -> float:
-        """``TP / (TP + FN)`` (Eq. 9); ``nan`` without any true event."""
-        return _ratio(self.tp, self.tp + self.fn)
+    #: number of true events (``TP + FN``)
+    events = EventCounts.n_true
+    #: number of predicted events (``TP + FP``)
+    predictions = EventCounts.n_predicted
 
     @property
     def delta_time_s(self) -> float:
