@@ -400,7 +400,7 @@ def cache_dir() -> Path:
 def _simulator_hash() -> str | None:
     """Hash of the simulator's sources (None if there is no simulator)."""
     src = REPO_ROOT / "src" / "mtshapelets"
-    files = sorted((src / "simulation").glob("*.py"))
+    files = sorted((src / "simulation").glob("*.py")) + sorted((src / "simulation").glob("*.toml"))
     if not files:
         try:
             import mtshapelets.simulation as sim

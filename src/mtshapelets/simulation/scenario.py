@@ -12,8 +12,10 @@ recordings; ``docs/decisions/hard-scenario.md``).
 from __future__ import annotations
 
 import math
+import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from importlib import resources
 from types import MappingProxyType
 from typing import Any
 
@@ -312,46 +314,13 @@ class Scenario:
 
 
 def _hard_values() -> dict[str, Any]:
-    """Parameters of the hard scenario (``docs/decisions/hard-scenario.md``)."""
-    return {
-        # between episodes: speeds from slow to twice the paper's; within a
-        # wipe: a slow +-variation and, now and then, a hesitation
-        "speed": (0.03, 0.10),
-        "speed_variation": 0.2,
-        "hesitation": 0.4,
-        # tables and sponges of more kinds
-        "normal_force": (0.8, 6.5),
-        "force_rate": (0.6, 1.6),
-        "friction": (0.25, 0.8),
-        "static_friction_ratio": (1.2, 2.0),
-        "sponge_angle": (0.0, math.pi / 3),
-        "sponge_stiffness": (600.0, 3000.0),
-        "texture": 1.5,
-        "stick_slip": 0.5,
-        "table_tilt": 0.8,
-        # classes with more than one shape: light and heavy boxes, met at an
-        # angle; low and high screw heads; light and firm slides
-        "box_mass": (0.3, 1.0),
-        "heavy_box": 0.4,
-        "box_angle": 0.2,
-        "box_friction": (0.25, 0.6),
-        "screw_height": (0.0015, 0.007),
-        "fixed_box_length": (0.06, 0.25),
-        "slide_overlap": (0.002, 0.010),
-        # repeated and close events
-        "bounce": 0.5,
-        "press_changes": 0.45,
-        "close_events": 0.3,
-        # a sensor that drifts and vibrates; a less careful labeller
-        "sensor_noise": 0.35,
-        "bias": 0.3,
-        "drift": 0.03,
-        "drift_swing": 0.3,
-        "vibration": 0.3,
-        "label_jitter": 0.08,
-        # unlabelled pieces in contact
-        "mix": dict(HARD_MIX),
+    """Parameters of the hard scenario: ``hard.toml`` (``docs/decisions/hard-scenario.md``)."""
+    text = resources.files(__package__).joinpath("hard.toml").read_text(encoding="utf-8")
+    values: dict[str, Any] = {
+        name: tuple(v) if isinstance(v, list) else v for name, v in tomllib.loads(text).items()
     }
+    values["mix"] = dict(HARD_MIX)
+    return values
 
 
 def preset(name: str) -> Scenario:
