@@ -7,9 +7,10 @@ import json
 import numpy as np
 import pytest
 
+import naive
 from mtshapelets import ShapeletEventDetector
 from mtshapelets._bank import SeriesBank
-from mtshapelets._kernels.matches import excursion_offsets
+from mtshapelets._kernels.matches import excursion_offsets, minima_offsets
 from mtshapelets._search import MatchRule, _count_score, match_counts
 from mtshapelets.detection import apply_cap, detect_shapelet, merge_gap
 from mtshapelets.errors import ModelError
@@ -53,6 +54,16 @@ def test_excursion_matches_twin_on_random_profiles():
         prof[rng.random(prof.shape[0]) < 0.1] = 0.5  # ties
         delta, gap = float(rng.uniform(0.2, 1.5)), int(rng.integers(0, 6))
         assert excursion_offsets(prof, delta, gap).tolist() == naive_excursions(prof, delta, gap)
+
+
+@pytest.mark.twin
+def test_minima_offsets_match_argrelmin_on_random_profiles():
+    # the one minima rule of detection, count_bank and place_bank
+    rng = np.random.default_rng(1)
+    for _ in range(naive.rounds(300)):
+        d = np.round(rng.uniform(0, 2, size=int(rng.integers(1, 60))), 1)  # ties
+        order = int(rng.integers(1, 6))
+        assert minima_offsets(d, order).tolist() == naive.relative_minima(d, order).tolist()
 
 
 def test_detect_excursion_vs_minima_on_a_wiggly_match():
