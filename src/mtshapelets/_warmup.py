@@ -150,6 +150,8 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
     f1, f2, f3 = nt.float64[::1], nt.float64[:, ::1], nt.float64[:, :, ::1]
     i1, i2 = nt.int64[::1], nt.int64[:, ::1]
     y1, y2 = nt.boolean[::1], nt.boolean[:, ::1]
+    # (mean, inv), (offsets, lengths) or (ptr, idx), (RULE_*, param, euclid)
+    s2, o2, rule = nt.UniTuple(f2, 2), nt.UniTuple(i1, 2), nt.Tuple((i8, i8, b1))
     return (
         ("stats.bank_stats", stats.bank_stats, (f2, i1, i1, i8, f8)),
         ("stats.bank_stats_serial", stats.bank_stats_serial, (f2, i1, i1, i8, f8)),
@@ -166,6 +168,8 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
             (f2, f2, f2, i1, i1, i1, i1, i8, f8, f8, b1),
         ),
         ("sweep.bmd_bank", sweep.bmd_bank, (f3, i1, f2, f2, f2, i1, i1, b1, i8)),
+        ("sweep.count_bank", sweep.count_bank, (f3, i1, f2, s2, o2, f1, rule, i8)),
+        ("sweep.place_bank", sweep.place_bank, (f3, i1, f2, s2, o2, f1, rule, o2, i8, i8)),
         ("distance.profile_one", distance.profile_one, (f3, i1, f2, f2, f2, i8, i8, b1)),
         ("threshold.info_gain", threshold.info_gain, (f8, f8, f8, f8)),
         ("threshold.train_one", threshold.train_one, (f1, y1, b1, f8)),
@@ -182,6 +186,7 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
             (f2, i1, y2, f1, f1, f1),
         ),
         ("matches.minima_offsets", matches.minima_offsets, (f1, i8)),
+        ("matches.excursion_offsets", matches.excursion_offsets, (f1, f8, i8)),
         # compiled by StreamingDetector with this full signature (numba's cache
         # keys on it, return type included)
         ("streaming.update_one", streaming.update_one, _SIG_ONE),
