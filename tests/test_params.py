@@ -27,6 +27,7 @@ from mtshapelets.cli._params import add_learning_arguments, learning_params
 from mtshapelets.errors import ModelError
 from mtshapelets.io import save_db_csv
 from mtshapelets.model_io import model_from_dict
+from toydata import bump_pairs
 
 ROOT = Path(__file__).resolve().parents[1]
 NAMES = [p.name for p in PARAMS]
@@ -34,14 +35,7 @@ NAMES = [p.name for p in PARAMS]
 
 @pytest.fixture(scope="module")
 def fitted():
-    rng = np.random.default_rng(0)
-    series = []
-    for i in range(12):
-        x = rng.normal(0, 0.05, size=(80, 2))
-        if i % 2 == 0:
-            x[30:42, 1] += 5 * np.hanning(12)
-        series.append(x)
-    labels = [{"bump"} if i % 2 == 0 else set() for i in range(12)]
+    series, labels = bump_pairs()
     det = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5)
     return det.fit(series, labels, rate=25.0), series, labels
 

@@ -26,6 +26,7 @@ from sklearn.utils.validation import check_is_fitted
 
 import mtshapelets as mts
 from mtshapelets.errors import NotFittedError
+from toydata import bump_pairs
 
 # checks that run unchanged on the estimator
 APPLICABLE = (
@@ -90,15 +91,7 @@ NOT_APPLICABLE = {
 
 @pytest.fixture(scope="module")
 def data():
-    rng = np.random.default_rng(0)
-    series = []
-    for i in range(12):
-        x = rng.normal(0, 0.05, size=(80, 2))
-        if i % 2 == 0:
-            x[30:42, 1] += 5 * np.hanning(12)
-        series.append(x)
-    labels = [{"bump"} if i % 2 == 0 else set() for i in range(12)]
-    return series, labels
+    return bump_pairs()
 
 
 def _estimator(**kw):

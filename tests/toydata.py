@@ -37,3 +37,16 @@ def toy_dataset(seed=0, n=40, d=3, length=(90, 140), n_empty=6, width=14, noise=
         labels.append(frozenset(ev))
         events.append(ev)
     return series, labels, events
+
+
+def bump_pairs(seed=0):
+    """Twelve 2-D series of 80 samples; the even ones have a ``bump`` on dimension 1."""
+    rng = np.random.default_rng(seed)
+    series = []
+    for i in range(12):
+        x = rng.normal(0, 0.05, size=(80, 2))
+        if i % 2 == 0:
+            x[30:42, 1] += 5 * np.hanning(12)
+        series.append(x)
+    labels = [{"bump"} if i % 2 == 0 else set() for i in range(12)]
+    return series, labels
