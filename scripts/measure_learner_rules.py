@@ -12,7 +12,10 @@ episodes exactly as ``fit`` does), so one fold gives the eight variants
     selection in {gain, count} x detection in {minima, excursion} x cap in {off, on}
 
 (``gain / minima / off`` is ``method="paper"``; ``gain / minima / on``
-is ``method="default"``, chosen by this measurement).  Counts are summed
+is ``method="default"``, chosen by this measurement).  ``--fits`` picks the
+fits (default: those three); ``nearest`` adds the selection against the
+nearest other class (``selection="nearest"``, docs/decisions/nearest-class.md),
+scored like the gain fit.  Counts are summed
 over folds per class, as
 ``cross_validate`` does.  Each finished (scenario, seed) is appended as one
 JSON line to ``--out``; ``--table`` prints the Markdown table of a file.
@@ -22,6 +25,9 @@ Usage::
     PYTHONPATH=src python scripts/measure_learner_rules.py --scenario default hard \
         --seeds 0 1 2 --out learner_rules.jsonl
     PYTHONPATH=src python scripts/measure_learner_rules.py --table learner_rules.jsonl
+
+``--table`` takes several files: rows of one scenario and seed merge (their
+variants joined), so a run of new fits only can be tabled beside old rows.
 """
 
 from __future__ import annotations
@@ -42,8 +48,16 @@ from mtshapelets.evaluation.metrics import EvaluationResult, _score
 from mtshapelets.evaluation.splits import kfold_indices
 from mtshapelets.simulation import simulate_wiping
 
-#: (selection, detection used for counting) of the models fitted per fold
-FITS = (("gain", None), ("count", "minima"), ("count", "excursion"))
+#: (selection, detection used for counting) of the models fitted per fold, by name
+ALL_FITS = {
+    "gain": ("gain", None),
+    "count-minima": ("count", "minima"),
+    "count-excursion": ("count", "excursion"),
+    "nearest": ("nearest", None),
+}
+
+#: the fits made without ``--fits``
+FITS = ("gain", "count-minima", "count-excursion")
 
 
 def _variants(selection: str, counted: str | None):
@@ -60,15 +74,17 @@ def _caps(det: ShapeletEventDetector, train, rule: str) -> dict[str, int]:
     return fit_caps(bank, train.labels, found, det.get_params())
 
 
-def measure(scenario: str, seed: int, episodes: int, folds: int, params: dict) -> dict:
-    """One data set: summed counts per variant."""
+def measure(
+    scenario: str, seed: int, episodes: int, folds: int, params: dict, fits=FITS
+) -> dict:
+    """One data set: summed counts per variant of the ``fits`` (names of :data:`ALL_FITS`)."""
     ds = simulate_wiping(episodes, seed=seed, scenario=scenario)
     parts: dict[str, list[EvaluationResult]] = {}
     fit_s: dict[str, list[float]] = {}
     sigmas: list[float] = []
     for train_idx, test_idx in kfold_indices(len(ds), folds, seed=0):
         train, test = ds.subset(train_idx), ds.subset(test_idx)
-        for selection, counted in FITS:
+        for selection, counted in (ALL_FITS[f] for f in fits):
             det = ShapeletEventDetector(
                 **params,
                 method="paper",
@@ -97,7 +113,8 @@ def measure(scenario: str, seed: int, episodes: int, folds: int, params: dict) -
             },
         }
     out["fit_seconds"] = {k: float(np.mean(v)) for k, v in fit_s.items()}
-    out["sigma_min"] = [min(sigmas), max(sigmas)]
+    if sigmas:
+        out["sigma_min"] = [min(sigmas), max(sigmas)]
     return out
 
 
@@ -111,8 +128,14 @@ NAMES = {
     "count/minima/cap": "count + cap",
     "gain/excursion/cap": "excursion + cap",
     "count/excursion/cap": "all three",
+    "nearest/minima/nocap": "nearest selection alone",
+    "nearest/minima/cap": "nearest + cap",
+    "nearest/excursion/cap": "nearest + excursion + cap",
 }
 
+
+#: the paper's method: the variant the others are compared with
+PAPER = "gain/minima/nocap"
 
 #: the variants of the per-class table: paper, the chosen default (cap), all three rules
 SHOWN = ("gain/minima/nocap", "gain/minima/cap", "count/excursion/cap")
@@ -120,12 +143,25 @@ SHOWN = ("gain/minima/nocap", "gain/minima/cap", "count/excursion/cap")
 
 def _fit_key(key: str) -> str:
     s, d, _ = key.split("/")
-    return "gain/None" if s == "gain" else f"count/{d}"
+    return f"{s}/None" if s in ("gain", "nearest") else f"count/{d}"
 
 
 def _class_mean(vs: list[dict], c: str, what: str) -> float:
     vals = [v["classes"][c][what] for v in vs if v["classes"].get(c, {}).get(what) is not None]
     return float(np.mean(vals)) if vals else float("nan")
+
+
+def merge_rows(rows: list[dict]) -> list[dict]:
+    """Join the rows of one (scenario, seed): variants and fit seconds, later rows last."""
+    out: dict[tuple, dict] = {}
+    for r in rows:
+        key = (r["scenario"], r["seed"])
+        if key not in out:
+            out[key] = {**r, "variants": dict(r["variants"]), "fit_seconds": dict(r["fit_seconds"])}
+        else:
+            out[key]["variants"].update(r["variants"])
+            out[key]["fit_seconds"].update(r["fit_seconds"])
+    return list(out.values())
 
 
 def _wins(vs: list[dict], paper: list[dict]) -> str:
@@ -146,9 +182,10 @@ def table(rows: list[dict]) -> str:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for sc in dict.fromkeys(r["scenario"] for r in rows):
-        sel = [r for r in rows if r["scenario"] == sc]
-        paper = [r["variants"]["gain/minima/nocap"] for r in sel]
         for key in NAMES:
+            sel = [r for r in rows if r["scenario"] == sc and key in r["variants"]]
+            if not sel:
+                continue
             vs = [r["variants"][key] for r in sel]
             p = np.array([v["precision"] for v in vs])
             q = np.array([v["recall"] for v in vs])
@@ -156,7 +193,8 @@ def table(rows: list[dict]) -> str:
             minp = min(_class_mean(vs, c, "precision") for c in classes)
             minr = min(_class_mean(vs, c, "recall") for c in classes)
             fit = np.mean([r["fit_seconds"][_fit_key(key)] for r in sel])
-            wins = "-" if key == "gain/minima/nocap" else _wins(vs, paper)
+            both = [r["variants"] for r in sel if PAPER in r["variants"]]
+            wins = "-" if key == PAPER else _wins([v[key] for v in both], [v[PAPER] for v in both])
             lines.append(
                 f"| {sc} | {NAMES[key]} | {p.mean():.3f} ({p.std():.3f}) | "
                 f"{q.mean():.3f} ({q.std():.3f}) | {minp:.3f} | {minr:.3f} | {fit:.2f} | "
@@ -168,14 +206,15 @@ def table(rows: list[dict]) -> str:
 def per_class(rows: list[dict], scenario: str, keys: tuple[str, ...]) -> str:
     """Markdown: per class, precision / recall of each variant, mean over seeds."""
     sel = [r for r in rows if r["scenario"] == scenario]
-    if not sel:
+    keys = tuple(k for k in keys if any(k in r["variants"] for r in sel))
+    if not sel or not keys:
         return ""
     head = " | ".join(f"{NAMES[k].split(' (')[0]} P | R" for k in keys)
     lines = [f"| class | {head} |", "|---|" + "---|---|" * len(keys)]
     for c in sorted(sel[0]["variants"][keys[0]]["classes"]):
         cells = []
         for k in keys:
-            vs = [r["variants"][k] for r in sel]
+            vs = [r["variants"][k] for r in sel if k in r["variants"]]
             cells += [f"{_class_mean(vs, c, what):.3f}" for what in ("precision", "recall")]
         lines.append(f"| {c} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
@@ -190,19 +229,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--folds", type=int, default=10)
     ap.add_argument("--out", type=Path, default=Path("learner_rules.jsonl"))
     ap.add_argument("--n-jobs", type=int, default=1, help="kernel threads per fit")
-    ap.add_argument("--table", type=Path, default=None, help="print the table of this file")
+    ap.add_argument("--fits", nargs="+", choices=list(ALL_FITS), default=list(FITS))
+    ap.add_argument("--shown", nargs="+", default=list(SHOWN), help="variants of the class table")
+    ap.add_argument(
+        "--table", type=Path, nargs="+", default=None, help="print the table of these files"
+    )
     args = ap.parse_args(argv)
     if args.table is not None:
-        rows = [json.loads(line) for line in args.table.read_text().splitlines() if line]
+        rows = merge_rows(
+            [json.loads(line) for f in args.table for line in f.read_text().splitlines() if line]
+        )
         print(table(rows))
         for sc in dict.fromkeys(r["scenario"] for r in rows):
             print(f"\nper class, {sc}, mean over seeds:\n")
-            print(per_class(rows, sc, SHOWN))
+            print(per_class(rows, sc, tuple(args.shown)))
         return 0
     for seed in args.seeds:
         for sc in args.scenario:
             t0 = time.perf_counter()
-            row = measure(sc, seed, args.episodes, args.folds, {"n_jobs": args.n_jobs})
+            row = measure(
+                sc, seed, args.episodes, args.folds, {"n_jobs": args.n_jobs}, tuple(args.fits)
+            )
             row["seconds"] = time.perf_counter() - t0
             with args.out.open("a") as fh:
                 fh.write(json.dumps(row) + "\n")

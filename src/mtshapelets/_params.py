@@ -722,10 +722,11 @@ PARAMS: tuple[Param, ...] = (
     ),
     Param(
         "selection",
-        Optional(Choice(("gain", "count"))),
+        Optional(Choice(("gain", "count", "nearest"))),
         None,
-        "override the method's selection: gain (highest information gain) or count "
-        "(match counts per training episode among near-ties)",
+        "override the method's selection: gain (highest information gain), count "
+        "(match counts per training episode among near-ties) or nearest (near-ties "
+        "also scored against the nearest other class)",
         "--selection",
         default_text="default: the method's",
         omit_default=True,
@@ -764,7 +765,7 @@ PARAMS: tuple[Param, ...] = (
         "gain_slack",
         FloatRange(0.0),
         0.05,
-        "near-tie margin (bits of information gain) of the count selection",
+        "near-tie margin (bits of information gain) of the count and nearest selections",
         "--gain-slack",
         "B",
         omit_default=True,
@@ -773,7 +774,7 @@ PARAMS: tuple[Param, ...] = (
         "pool_size",
         IntRange(1),
         64,
-        "most near-ties per class that the count selection compares",
+        "most near-ties per class that the count and nearest selections compare",
         "--pool-size",
         "P",
         omit_default=True,

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._bank import SeriesBank
-from mtshapelets._search import MatchRule, SearchParams, SearchResult, match_counts
+from mtshapelets._search import POOLED, MatchRule, SearchParams, SearchResult, match_counts
 from mtshapelets.detection import apply_cap, detect_shapelet
 from mtshapelets.shapelet import Event
 from mtshapelets.streaming import StreamingDetector, StreamRules
@@ -76,17 +76,18 @@ def match_rule(params: Mapping[str, Any], rules_: Mapping[str, Any]) -> MatchRul
 def search_params(
     base: SearchParams, params: Mapping[str, Any], stamps: Any = None
 ) -> SearchParams:
-    """Return ``base`` with the count selection's fields when ``selection="count"``.
+    """Return ``base`` with the near-tie fields when the selection keeps near-ties.
 
+    ``selection="count"`` or ``"nearest"`` (:data:`~mtshapelets._search.POOLED`).
     With ``stamps`` (``supervision="timestamps"``) the near-ties are kept
     whatever the selection and scored by place (:mod:`mtshapelets._supervision`).
     """
     rules_ = rules(params)
-    if rules_["selection"] != "count" and stamps is None:
+    if rules_["selection"] not in POOLED and stamps is None:
         return base
     return dataclasses.replace(
         base,
-        selection="count",
+        selection="count" if stamps is not None else rules_["selection"],
         gain_slack=float(params["gain_slack"]),
         pool_size=int(params["pool_size"]),
         match_rule=match_rule(params, rules_),

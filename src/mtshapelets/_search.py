@@ -23,7 +23,7 @@ import numba
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
-from mtshapelets import _supervision
+from mtshapelets import _discrimination, _supervision
 from mtshapelets._bank import SeriesBank, SigmaMin, check_sigma_min, pad_block, znorm_candidates
 from mtshapelets._kernels import matches as _km
 from mtshapelets._kernels import stats as _ks
@@ -70,6 +70,9 @@ _SCOUTS = 3
 #: a gain bound must fall this far below the floor to prune: a margin over
 #: rounding, so a candidate that reaches the floor exactly is never dropped
 _GAIN_TOL = 1e-12
+
+#: the selections that keep the near-ties of the best gain (the pool)
+POOLED = ("count", "nearest")
 
 _THRESHOLD_KINDS = {
     _kt.KIND_KDE: "kde",
@@ -294,6 +297,9 @@ class SearchParams:
     best gain (at most ``pool_size`` of them, by gain) is kept and the one
     whose matches (``match_rule``) in the training episodes best fit one
     match per positive episode and none elsewhere wins (:func:`_count_score`).
+    With ``"nearest"``, the same near-ties compete on how well they also
+    separate the class from its nearest other class
+    (:mod:`mtshapelets._discrimination`).
     """
 
     lengths: tuple[int, ...]
@@ -442,6 +448,10 @@ def search(
     if params.selection == "count":
         for c in shapelets:
             shapelets[c], counts[c], scores[c] = _select_by_count(state, c)
+    elif params.selection == "nearest":
+        for c in shapelets:
+            entries = _pool_with_best(state, c)
+            shapelets[c] = _discrimination.select_nearest(bank, y, c, entries, params.euclid)
     return SearchResult(
         shapelets=shapelets,
         missing=tuple(c for c in classes if c not in best),
@@ -506,12 +516,12 @@ def search_tasks(
     dask.distributed cluster with ``backend="dask"``); each task searches a
     group of dimension subsets (:func:`task_groups`) and the results merge
     exactly (:func:`merge_results`), so the model is the one the single
-    search finds.  One task, or ``selection="count"`` (it compares near-ties
-    across every subset), runs as one :func:`search`.
+    search finds.  One task, or a selection that compares near-ties
+    (:data:`POOLED`: across every subset), runs as one :func:`search`.
     """
     from joblib import Parallel, delayed
 
-    if n_tasks <= 1 or params.selection == "count":
+    if n_tasks <= 1 or params.selection in POOLED:
         # one task; or the near-ties of a class span every subset: one search compares them
         return search(bank, label_sets, classes, params, progress)
     groups = task_groups(len(dimension_subsets(bank.n_dims, params.max_subset_size)), n_tasks)
@@ -570,10 +580,7 @@ def _count_score(counts: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def _select_by_count(state: SearchState, c: str) -> tuple[Shapelet, np.ndarray, float]:
     """Pick the near-tie of ``c`` of best :func:`_count_score` (then gain, density, order)."""
-    entries = _trim_pool(state, c)
-    best = state.best[c]
-    if not any(e.rank == best.rank for e in entries):
-        entries.append(_Entry(best.ig, best.dens, best.rank, best.shapelet))
+    entries = _pool_with_best(state, c)
     groups: dict[tuple, list[int]] = {}
     for k, e in enumerate(entries):
         groups.setdefault((e.shapelet.dims, e.shapelet.length), []).append(k)
@@ -623,6 +630,15 @@ def _select_by_place(
     shp = Shapelet(shp.label, shp.values, shp.dims, shp.delta, shp.info_gain, shp.density, prov)
     rule = state.params.match_rule.kernel_rule(shp.length, euclid)
     return _supervision.tune_delta(state.bank, shp, rule, events, n_true, cap)
+
+
+def _pool_with_best(state: SearchState, c: str) -> list[_Entry]:
+    """Return the near-ties of ``c`` (:func:`_trim_pool`), the gain-best one among them."""
+    entries = _trim_pool(state, c)
+    best = state.best[c]
+    if not any(e.rank == best.rank for e in entries):
+        entries.append(_Entry(best.ig, best.dens, best.rank, best.shapelet))
+    return entries
 
 
 def _trim_pool(state: SearchState, c: str) -> list[_Entry]:
@@ -788,7 +804,7 @@ def _choose(state: SearchState, c: str, cs, q, dmat, rows, local, where) -> None
     r = int(np.lexsort((local[rows], dens, -gain))[0])
     if kind[r] == _kt.KIND_PRUNED:
         return  # every candidate of this chunk was below the floor
-    if state.params.selection == "count":
+    if state.params.selection in POOLED:
         _keep_near_ties(state, c, cs, q, (delta, gain, dens, kind), rows, local, where)
     g, e = float(gain[r]), float(dens[r])
     rank = (di, li, int(local[rows[r]]))

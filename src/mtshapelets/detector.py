@@ -86,8 +86,8 @@ class ShapeletEventDetector(ParamsMixin):
         Inner folds of ``tune``.
     method : {"default", "paper"}, default "default"
         The paper's learner exactly, or the rules kept by measurement (:meth:`rules`).
-    selection : {"gain", "count"} or None, default None
-        Override the method's selection (count: match counts per episode among near-ties).
+    selection : {"gain", "count", "nearest"} or None, default None
+        Override the method's selection (count / nearest: near-ties by counts / nearest class).
     detection : {"minima", "excursion"} or None, default None
         Override the method's detection (excursion: one event per below-``delta`` run).
     count_cap : bool or None, default None
@@ -95,9 +95,9 @@ class ShapeletEventDetector(ParamsMixin):
     merge_window : float, default 0.5
         Gap the excursion rule bridges, as a fraction of ``len(s)``.
     gain_slack : float, default 0.05
-        Near-tie margin (bits of information gain) of the count selection.
+        Near-tie margin (bits of information gain) of the count and nearest selections.
     pool_size : int, default 64
-        Most near-ties per class that the count selection compares.
+        Most near-ties per class that the count and nearest selections compare.
     supervision : {"presence", "timestamps"}, default "presence"
         Learn from label sets only, or from the event times too (:mod:`mtshapelets._supervision`).
 
