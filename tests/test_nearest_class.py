@@ -87,10 +87,11 @@ def test_nearest_class_by_rate_and_pair_gain_twin():
     }
     fired = np.array([1, 1, 1, 1, 1, 0, 0, 0, 1, 0], bool)
     # big: 3 of 6 episodes without c, small: 1 of 2; equal rates, more hits wins
-    assert nearest_class(fired, y, "c") == "big"
+    assert nearest_class(fired, y, "c") == ("big", 0.5)
     fired[3] = False  # big: 2 of 6
-    assert nearest_class(fired, y, "c") == "small"
-    assert nearest_class(np.array([1, 1, 1] + [0] * 7, bool), y, "c") is None
+    assert nearest_class(fired, y, "c") == ("small", 0.5)
+    assert nearest_class(fired, y, "c", min_rate=0.6) == (None, 0.5)
+    assert nearest_class(np.array([1, 1, 1] + [0] * 7, bool), y, "c") == (None, 0.0)
     rng = np.random.default_rng(0)
     for _ in range(50):
         d = rng.uniform(0, 1, 10)

@@ -14,8 +14,8 @@ the one that best separates ``c`` from its nearest other class:
 2. every near-tie gets the information gain, at its own ``delta``, of the
    split of ``{episodes with c}`` against ``{episodes with c' and not c}``
    (:func:`pair_gain`);
-3. the near-tie of highest ``gain + pair gain`` wins; ties: gain, density,
-   Alg. 1's order, as the gain selection breaks them.
+3. the near-tie of highest ``gain + PAIR_WEIGHT * pair gain`` wins; ties:
+   gain, density, Alg. 1's order, as the gain selection breaks them.
 
 Without a nearest class the gain-best candidate wins, as with
 ``selection="gain"``.  Only the choice among candidates changes, never the
@@ -35,17 +35,26 @@ from mtshapelets._bank import SeriesBank
 from mtshapelets.shapelet import Shapelet
 from mtshapelets.threshold import information_gain
 
-__all__ = ["nearest_class", "pair_gain", "pool_distances", "select_nearest"]
+__all__ = ["PAIR_WEIGHT", "nearest_class", "pair_gain", "pool_distances", "select_nearest"]
+
+#: weight of the pair gain against the gain on all episodes: the best of the
+#: weights 1, 0.25 and 0.1 on the development folds
+#: (docs/decisions/nearest-class.md); the pair gains of the near-ties spread
+#: over tenths of a bit, their gains over at most ``gain_slack``
+PAIR_WEIGHT = 0.1
 
 
-def nearest_class(fired: np.ndarray, y: Mapping[str, np.ndarray], c: str) -> str | None:
+def nearest_class(
+    fired: np.ndarray, y: Mapping[str, np.ndarray], c: str, min_rate: float = 0.0
+) -> tuple[str | None, float]:
     """Return the class whose episodes without ``c`` are ``fired`` at the highest rate.
 
     ``fired`` marks the training episodes where a shapelet of ``c`` matches.
     The rate, not the number: a class present in most episodes (a wipe's
     touch-down) holds most of any shapelet's false matches and is not
-    thereby similar.  Ties: more fired episodes, then the name.  ``None``
-    when it fires in no episode of another class without ``c``.
+    thereby similar.  Ties: more fired episodes, then the name.  Returns
+    the class and its rate; ``(None, rate)`` when no class reaches
+    ``min_rate`` or it fires in no episode of another class without ``c``.
 
     Examples
     --------
@@ -53,9 +62,11 @@ def nearest_class(fired: np.ndarray, y: Mapping[str, np.ndarray], c: str) -> str
     >>> y = {"a": np.array([1, 1, 0, 0, 0], bool), "b": np.array([0, 0, 1, 1, 0], bool),
     ...      "e": np.array([0, 0, 0, 1, 1], bool)}
     >>> nearest_class(np.array([1, 1, 1, 0, 0], bool), y, "a")
-    'b'
-    >>> nearest_class(np.array([1, 1, 0, 0, 0], bool), y, "a") is None
-    True
+    ('b', 0.5)
+    >>> nearest_class(np.array([1, 1, 1, 0, 0], bool), y, "a", min_rate=0.6)
+    (None, 0.5)
+    >>> nearest_class(np.array([1, 1, 0, 0, 0], bool), y, "a")
+    (None, 0.0)
     """
     yc = y[c]
     best: tuple[int, float, str] | None = None
@@ -69,7 +80,9 @@ def nearest_class(fired: np.ndarray, y: Mapping[str, np.ndarray], c: str) -> str
         key = (hits / int(neg.sum()), hits, other)
         if best is None or key[:2] > best[:2]:
             best = key
-    return None if best is None else best[2]
+    if best is None:
+        return None, 0.0
+    return (best[2] if best[0] >= min_rate else None), best[0]
 
 
 def pair_gain(dist: np.ndarray, delta: float, pos: np.ndarray, neg: np.ndarray) -> float:
@@ -110,15 +123,15 @@ def select_nearest(
 
     ``entries`` are the near-ties (``ig``, ``dens``, ``rank``, ``shapelet``),
     the gain-best first-ranked by ``(-ig, dens, rank)``.  The chosen
-    shapelet's provenance records ``selection``, ``nearest_class``,
-    ``pair_gain`` and ``near_ties``.
+    shapelet's provenance records ``selection``, ``nearest_class``, the
+    gain-best candidate's ``nearest_rate`` of matches in it, the chosen
+    one's ``pair_gain`` and ``near_ties``.
     """
     order = sorted(range(len(entries)), key=lambda k: _gain_key(entries[k]))
     shapelets = [entries[k].shapelet for k in order]
     dist = pool_distances(bank, shapelets, euclid)
     deltas = np.array([s.delta for s in shapelets])
-    fired = dist[0] < deltas[0]
-    near = nearest_class(fired, y, c)
+    near, rate = nearest_class(dist[0] < deltas[0], y, c)
     pick, gain = 0, None
     if near is not None:
         pos, neg = y[c], y[near] & ~y[c]
@@ -128,13 +141,19 @@ def select_nearest(
         gain = pairs[pick]
     shp = shapelets[pick]
     prov = dict(shp.provenance)
-    prov.update(selection="nearest", nearest_class=near, pair_gain=gain, near_ties=len(entries))
+    prov.update(
+        selection="nearest",
+        nearest_class=near,
+        nearest_rate=rate,
+        pair_gain=gain,
+        near_ties=len(entries),
+    )
     return Shapelet(shp.label, shp.values, shp.dims, shp.delta, shp.info_gain, shp.density, prov)
 
 
 def _score(gain: float, pair: float) -> float:
     """Return what the near-ties compete on: gain on all episodes plus the pair gain."""
-    return gain + pair
+    return gain + PAIR_WEIGHT * pair
 
 
 def _gain_key(entry: Any) -> tuple:
