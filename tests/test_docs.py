@@ -173,7 +173,16 @@ def stamped_provenance():
     return next(iter(det.to_dict()["classes"].values()))["provenance"]
 
 
-def test_formats_documents_every_model_key(model_dict, stamped_provenance):
+@pytest.fixture(scope="module")
+def nearest_provenance():
+    """Provenance of a shapelet learned with selection="nearest" (its own keys)."""
+    series, labels, _ = toy_dataset(seed=3, n=24)
+    det = mts.ShapeletEventDetector(sl_max=20, n_lengths=2, w_ext=8, selection="nearest")
+    det.fit(series, labels)
+    return next(iter(det.to_dict()["classes"].values()))["provenance"]
+
+
+def test_formats_documents_every_model_key(model_dict, stamped_provenance, nearest_provenance):
     c = next(iter(model_dict["classes"].values()))
     parts = {
         "top": {**model_dict, "tuning": None},  # tuning: written only by a fit with tune
@@ -181,7 +190,7 @@ def test_formats_documents_every_model_key(model_dict, stamped_provenance):
         "params": {p.key: None for p in PARAMS},
         "training": model_dict["training"],
         "class": c,
-        "provenance": {**c["provenance"], **stamped_provenance},
+        "provenance": {**c["provenance"], **stamped_provenance, **nearest_provenance},
     }
     for marker, obj in parts.items():
         assert set(_documented_keys(marker)) == set(obj), f"formats.md, model-keys: {marker}"
