@@ -174,15 +174,18 @@ def _wins(vs: list[dict], paper: list[dict]) -> str:
     return "; ".join(out)
 
 
-def table(rows: list[dict]) -> str:
-    """Markdown: per scenario and variant, means (sd) over seeds, per-class minimum, fit time."""
+def table(rows: list[dict], keys: tuple[str, ...] = tuple(NAMES), versus: str = PAPER) -> str:
+    """Markdown: per scenario and variant, means (sd) over seeds, per-class minimum, fit time.
+
+    Each of ``keys`` is compared seed by seed with the variant ``versus``.
+    """
     lines = [
         "| scenario | rules | precision (sd) | recall (sd) | min class P | min class R | "
-        "fit [s] | seeds above / below paper: P; R | seeds |",
+        f"fit [s] | seeds above / below {NAMES[versus].split(' (')[0]}: P; R | seeds |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for sc in dict.fromkeys(r["scenario"] for r in rows):
-        for key in NAMES:
+        for key in keys:
             sel = [r for r in rows if r["scenario"] == sc and key in r["variants"]]
             if not sel:
                 continue
@@ -193,8 +196,10 @@ def table(rows: list[dict]) -> str:
             minp = min(_class_mean(vs, c, "precision") for c in classes)
             minr = min(_class_mean(vs, c, "recall") for c in classes)
             fit = np.mean([r["fit_seconds"][_fit_key(key)] for r in sel])
-            both = [r["variants"] for r in sel if PAPER in r["variants"]]
-            wins = "-" if key == PAPER else _wins([v[key] for v in both], [v[PAPER] for v in both])
+            both = [r["variants"] for r in sel if versus in r["variants"]]
+            wins = "-"
+            if key != versus:
+                wins = _wins([v[key] for v in both], [v[versus] for v in both])
             lines.append(
                 f"| {sc} | {NAMES[key]} | {p.mean():.3f} ({p.std():.3f}) | "
                 f"{q.mean():.3f} ({q.std():.3f}) | {minp:.3f} | {minr:.3f} | {fit:.2f} | "
@@ -232,6 +237,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fits", nargs="+", choices=list(ALL_FITS), default=list(FITS))
     ap.add_argument("--shown", nargs="+", default=list(SHOWN), help="variants of the class table")
     ap.add_argument(
+        "--rows",
+        nargs="+",
+        choices=list(NAMES),
+        default=None,
+        help="variants of the table, over the seeds that hold them all and --versus",
+    )
+    ap.add_argument("--versus", choices=list(NAMES), default=PAPER, help="compare with this")
+    ap.add_argument(
         "--table", type=Path, nargs="+", default=None, help="print the table of these files"
     )
     args = ap.parse_args(argv)
@@ -239,7 +252,11 @@ def main(argv: list[str] | None = None) -> int:
         rows = merge_rows(
             [json.loads(line) for f in args.table for line in f.read_text().splitlines() if line]
         )
-        print(table(rows))
+        keys = tuple(NAMES)
+        if args.rows is not None:
+            keys = tuple(args.rows)
+            rows = [r for r in rows if all(k in r["variants"] for k in (*keys, args.versus))]
+        print(table(rows, keys, args.versus))
         for sc in dict.fromkeys(r["scenario"] for r in rows):
             print(f"\nper class, {sc}, mean over seeds:\n")
             print(per_class(rows, sc, tuple(args.shown)))
