@@ -1,18 +1,21 @@
-r"""Score the paper's learner on simulated scenarios (docs/decisions/hard-scenario.md).
+r"""Score learners on simulated scenarios (docs/decisions/hard-scenario.md, default-pruning.md).
 
-For each scenario and data-set seed: simulate the data set, run 10-fold
-cross-validation of the paper's learner (:class:`~mtshapelets.ShapeletEventDetector`
-with its defaults and ``method="paper"``: ``cross_validate(ds, {"method":
-"paper"}, folds=10, seed=0)``), and report the
-class-averaged precision and recall, the per-class scores and the mean fit
-time.  Results go to stdout as a Markdown table and, with ``--json``, to a
-file.
+For each scenario, data-set seed and parameter set: simulate the data set,
+run 10-fold cross-validation (``cross_validate(ds, params, folds=10,
+seed=0)``; by default the paper's learner, ``{"method": "paper"}``), and
+report the class-averaged precision and recall, the per-class scores and
+the mean fit time.  ``--params`` (repeatable) gives the parameter sets, each
+as ``name=value,...`` (numbers are read as numbers).  Results go to stdout
+as a Markdown table and, with ``--json``, to a file (rewritten after every
+row, so a stopped run keeps what it finished).
 
 Usage::
 
     PYTHONPATH=src python scripts/measure_scenarios.py --scenario default hard \\
         --seeds 0 1 2 3 4 --json scenarios.json
     PYTHONPATH=src python scripts/measure_scenarios.py --scenario default --dims 6 --seeds 0
+    PYTHONPATH=src python scripts/measure_scenarios.py --scenario hard --seeds 0 1 \\
+        --params method=default --params method=default,d_max=0.3,w_ext=15
 """
 
 from __future__ import annotations
@@ -28,13 +31,36 @@ from mtshapelets.evaluation import cross_validate
 from mtshapelets.simulation import SCENARIOS, simulate_wiping
 
 
-def measure(scenario: str, seed: int, episodes: int, dims: int, folds: int) -> dict:
+def param_set(text: str) -> dict:
+    """Parse ``name=value,...`` into detector parameters (numbers as numbers).
+
+    >>> param_set("method=default,d_max=0.3,w_ext=15")
+    {'method': 'default', 'd_max': 0.3, 'w_ext': 15}
+    """
+    out: dict = {}
+    for item in filter(None, text.split(",")):
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise argparse.ArgumentTypeError(f"not name=value: {item!r}")
+        try:
+            out[name.strip()] = json.loads(value)
+        except json.JSONDecodeError:
+            out[name.strip()] = value.strip()
+    return out
+
+
+def _label(params: dict) -> str:
+    return ",".join(f"{k}={v}" for k, v in params.items())
+
+
+def measure(scenario: str, seed: int, episodes: int, dims: int, folds: int, params=None) -> dict:
     """One data set, one cross-validation: the numbers of one table row."""
+    params = {"method": "paper"} if params is None else params
     t0 = time.perf_counter()
     ds = simulate_wiping(episodes, seed=seed, scenario=scenario, dims=dims)
     t_sim = time.perf_counter() - t0
     t0 = time.perf_counter()
-    cv = cross_validate(ds, {"method": "paper"}, folds=folds, seed=0)
+    cv = cross_validate(ds, params, folds=folds, seed=0)
     t_cv = time.perf_counter() - t0
     classes = {
         lab: {"precision": m.precision, "recall": m.recall, "events": m.events}
@@ -43,6 +69,7 @@ def measure(scenario: str, seed: int, episodes: int, dims: int, folds: int) -> d
     sig = [f.sigma_min for f in cv.folds if f.sigma_min is not None]
     return {
         "scenario": scenario,
+        "params": _label(params),
         "seed": seed,
         "dims": dims,
         "episodes": episodes,
@@ -57,24 +84,38 @@ def measure(scenario: str, seed: int, episodes: int, dims: int, folds: int) -> d
     }
 
 
+def _min_class(sel: list[dict], key: str) -> float:
+    """Return the lowest per-class mean over the rows' seeds."""
+    labels = sorted({lab for r in sel for lab in r["classes"]})
+    means = []
+    for lab in labels:
+        vals = [r["classes"][lab][key] for r in sel if lab in r["classes"]]
+        vals = [v for v in vals if v is not None]
+        if vals:
+            means.append(float(np.mean(vals)))
+    return min(means) if means else float("nan")
+
+
 def _summary(rows: list[dict]) -> str:
-    lines = ["| scenario | dims | seed | precision | recall | fit [s] | sigma_min |",
-             "|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines = ["| scenario | dims | params | seed | precision | recall | fit [s] | sigma_min |",
+             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in rows:
         sig = "-" if r["sigma_min"] is None else f"{r['sigma_min'][0]:.3g}..{r['sigma_min'][1]:.3g}"
         lines.append(
-            f"| {r['scenario']} | {r['dims']} | {r['seed']} | {r['precision']:.3f} | "
-            f"{r['recall']:.3f} | {r['mean_fit_s']:.2f} | {sig} |"
+            f"| {r['scenario']} | {r['dims']} | {r.get('params', 'method=paper')} | {r['seed']} | "
+            f"{r['precision']:.3f} | {r['recall']:.3f} | {r['mean_fit_s']:.2f} | {sig} |"
         )
-    for sc in dict.fromkeys(r["scenario"] for r in rows):
-        for dims in sorted({r["dims"] for r in rows if r["scenario"] == sc}):
-            sel = [r for r in rows if r["scenario"] == sc and r["dims"] == dims]
-            p = np.array([r["precision"] for r in sel])
-            q = np.array([r["recall"] for r in sel])
-            lines.append(
-                f"| **{sc}** | {dims} | mean of {len(sel)} | **{p.mean():.3f}** "
-                f"(sd {p.std():.3f}) | **{q.mean():.3f}** (sd {q.std():.3f}) | | |"
-            )
+    keys = dict.fromkeys((r["scenario"], r["dims"], r.get("params", "method=paper")) for r in rows)
+    for sc, dims, label in keys:
+        sel = [r for r in rows if (r["scenario"], r["dims"], r.get("params", "method=paper"))
+               == (sc, dims, label)]  # fmt: skip
+        p = np.array([r["precision"] for r in sel])
+        q = np.array([r["recall"] for r in sel])
+        lines.append(
+            f"| **{sc}** | {dims} | {label} | mean of {len(sel)} | **{p.mean():.3f}** "
+            f"(sd {p.std():.3f}) | **{q.mean():.3f}** (sd {q.std():.3f}) | | min class "
+            f"{_min_class(sel, 'precision'):.3f} / {_min_class(sel, 'recall'):.3f} |"
+        )
     return "\n".join(lines)
 
 
@@ -102,20 +143,35 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=460)
     ap.add_argument("--dims", type=int, choices=(3, 6), default=3)
     ap.add_argument("--folds", type=int, default=10)
+    ap.add_argument(
+        "--params",
+        action="append",
+        type=param_set,
+        metavar="NAME=VALUE,...",
+        help="a parameter set to cross-validate (repeatable; default method=paper)",
+    )
     ap.add_argument("--json", help="also write every row (with per-class scores) here")
+    ap.add_argument("--table", metavar="JSON", help="only print the tables of an earlier --json")
     args = ap.parse_args(argv)
+    if args.table:
+        with open(args.table) as fh:
+            rows = json.load(fh)
+        sys.stdout.write(_summary(rows) + "\n")
+        return 0
     rows = []
     for sc in args.scenario:
         for seed in args.seeds:
-            r = measure(sc, seed, args.episodes, args.dims, args.folds)
-            rows.append(r)
-            sys.stderr.write(
-                f"{sc} dims={args.dims} seed={seed}: precision {r['precision']:.3f} "
-                f"recall {r['recall']:.3f} (fit {r['mean_fit_s']:.2f} s, cv {r['cv_s']:.0f} s)\n"
-            )
-            if args.json:
-                with open(args.json, "w") as fh:
-                    json.dump(rows, fh, indent=1)
+            for params in args.params or [None]:
+                r = measure(sc, seed, args.episodes, args.dims, args.folds, params)
+                rows.append(r)
+                sys.stderr.write(
+                    f"{sc} dims={args.dims} seed={seed} {r['params']}: precision "
+                    f"{r['precision']:.3f} recall {r['recall']:.3f} "
+                    f"(fit {r['mean_fit_s']:.2f} s, cv {r['cv_s']:.0f} s)\n"
+                )
+                if args.json:
+                    with open(args.json, "w") as fh:
+                        json.dump(rows, fh, indent=1)
     sys.stdout.write(_summary(rows) + "\n")
     for sc in args.scenario:
         sys.stdout.write("\n" + _per_class(rows, sc) + "\n")
