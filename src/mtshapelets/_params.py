@@ -788,6 +788,17 @@ PARAMS: tuple[Param, ...] = (
         "{presence,timestamps}",
         omit_default=True,
     ),
+    Param(
+        "max_shapelets",
+        Optional(IntRange(1)),
+        None,
+        "override the method's most shapelets per class: further ones are searched on the "
+        "training episodes the class's shapelets miss (docs/decisions/disjunction.md)",
+        "--max-shapelets",
+        "K",
+        default_text="default: the method's",
+        omit_default=True,
+    ),
 )
 
 

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._bank import SeriesBank
+from mtshapelets._disjunction import class_shapelets, extend, union_events, union_gap, unions
 from mtshapelets._search import MatchRule, SearchParams, SearchResult, match_counts
 from mtshapelets.detection import apply_cap, detect_shapelet
 from mtshapelets.shapelet import Event
@@ -30,7 +31,9 @@ __all__ = [
     "METHODS",
     "caps_in_force",
     "detect_events",
+    "detect_how",
     "fit_caps",
+    "fit_more",
     "match_rule",
     "rules",
     "search_params",
@@ -40,11 +43,12 @@ __all__ = [
 
 #: the learners: their selection, detection rule and count cap
 METHODS: Mapping[str, Mapping[str, Any]] = {
-    "paper": {"selection": "gain", "detection": "minima", "count_cap": False},
+    "paper": {"selection": "gain", "detection": "minima", "count_cap": False, "max_shapelets": 1},
     # measured rule by rule (docs/decisions/learner-rules.md): only the count cap
     # never fell below the paper; the count selection and the excursion rule cost
     # recall on some seeds, so they are off (and stay available as overrides)
-    "default": {"selection": "gain", "detection": "minima", "count_cap": True},
+    # a second shapelet per class where one is not enough: docs/decisions/disjunction.md
+    "default": {"selection": "gain", "detection": "minima", "count_cap": True, "max_shapelets": 2},
 }
 
 
@@ -54,7 +58,7 @@ def rules(params: Mapping[str, Any]) -> dict[str, Any]:
     Examples
     --------
     >>> rules({"method": "paper", "selection": None, "detection": None, "count_cap": None})
-    {'selection': 'gain', 'detection': 'minima', 'count_cap': False}
+    {'selection': 'gain', 'detection': 'minima', 'count_cap': False, 'max_shapelets': 1}
     >>> rules({"method": "paper", "detection": "excursion"})["detection"]
     'excursion'
     """
@@ -94,17 +98,26 @@ def search_params(
     )
 
 
+def fit_more(det: Any, bank: SeriesBank, data: Any, found: SearchResult, params: Any) -> tuple:
+    """Return the further shapelets per class (``max_shapelets``) and their union counts."""
+    rules_ = rules(det.get_params())
+    how = detect_how(det, rules_, bank.sigma_min)
+    return extend(bank, data, found.shapelets, params, how, int(rules_["max_shapelets"]))
+
+
 def fit_caps(
     bank: SeriesBank,
     label_sets: list[frozenset[str]],
     found: SearchResult,
     params: Mapping[str, Any],
     stamps: Any = None,
+    union_counts: Mapping[str, np.ndarray] | None = None,
 ) -> dict[str, int]:
     """Return per class the most matches of its shapelet in one training episode of the class.
 
     Empty without the count cap.  The counts of the count selection are
-    reused when the search made them.  With ``stamps``
+    reused when the search made them; ``union_counts``: per class with
+    several shapelets, the events of their union per episode.  With ``stamps``
     (``supervision="timestamps"``): the most labelled events of the class
     in one training episode.
     """
@@ -117,7 +130,7 @@ def fit_caps(
     euclid = params["metric"] == "euclidean"
     caps = {}
     for c, shp in found.shapelets.items():
-        counts = found.counts.get(c)
+        counts = (union_counts or {}).get(c, found.counts.get(c))
         if counts is None:
             counts = match_counts(bank, [shp], rule, euclid)[0]
         pos = np.array([c in lab for lab in label_sets])
@@ -136,55 +149,84 @@ def detect_events(det: Any, t: np.ndarray) -> list[Event]:
     rules_ = rules(params)
     caps = caps_in_force(det, rules_)
     events: list[Event] = []
+    how = detect_how(det, rules_)
     for c in det.classes_:
-        found = detect_shapelet(
-            det.shapelets_[c],
-            t,
-            det.sigma_min_,
-            det.metric,
-            float(det.minima_window),
-            rule=rules_["detection"],
-            merge_window=float(params["merge_window"]),
-        )
+        shps = class_shapelets(det, c)
+        if len(shps) == 1:
+            found = detect_shapelet(shps[0], t, **how)
+        else:  # the union of the class's shapelets, near-coincident events merged
+            found = union_events([detect_shapelet(s, t, **how) for s in shps], union_gap(shps))
         events.extend(apply_cap(found, caps.get(c)))
     events.sort(key=lambda e: (e.index, e.label))
     return events
+
+
+def detect_how(det: Any, rules_: Mapping[str, Any], sigma_min: Any = None) -> dict[str, Any]:
+    """Return the keywords of :func:`~mtshapelets.detection.detect_shapelet` for fitted ``det``."""
+    return {
+        "sigma_min": det.sigma_min_ if sigma_min is None else sigma_min,
+        "metric": det.metric,
+        "minima_window": float(det.minima_window),
+        "rule": rules_["detection"],
+        "merge_window": float(det.merge_window),
+    }
 
 
 def streaming_detector(det: Any) -> StreamingDetector:
     """Return the online detector of fitted ``det`` (the cap's causal counterpart included)."""
     rules_ = rules(det.get_params())
     caps = caps_in_force(det, rules_)
+    shps = [s for c in det.classes_ for s in class_shapelets(det, c)]
     return StreamingDetector(
-        [det.shapelets_[c] for c in det.classes_],
+        shps,
         sigma_min=det.sigma_min_,
         metric=det.metric,
         minima_window=float(det.minima_window),
         n_dims=det.n_dims_,
         rules=StreamRules(
-            rules_["detection"], float(det.merge_window), [caps.get(c) for c in det.classes_]
+            rules_["detection"],
+            float(det.merge_window),
+            [caps.get(s.label) for s in shps],
+            unions(det) or None,
         ),
     )
 
 
 def transform(det: Any, series: list[np.ndarray]) -> np.ndarray:
-    """BMD ``(N, n_classes)`` of every class's shapelet of fitted ``det`` to checked ``series``."""
+    """BMD ``(N, n_classes)`` of every class's shapelet of fitted ``det`` to checked ``series``.
+
+    A class with several shapelets gets ``delta_1 * min_i(BMD_i / delta_i)``: below
+    its first shapelet's ``delta`` exactly when one of its shapelets matches.
+    """
     out = np.empty((len(series), len(det.classes_)))
     if not series:
         return out
     euclid = det.metric == "euclidean"
     bank = SeriesBank(series, det.sigma_min_)
     for k, c in enumerate(det.classes_):
-        s = det.shapelets_[c]
-        q = np.ascontiguousarray(s.values.T[None])
-        out[:, k] = bank.bmd(q, np.array(s.dims, dtype=np.int64), euclid)[0]
+        shps = class_shapelets(det, c)
+        for i, s in enumerate(shps):
+            q = np.ascontiguousarray(s.values.T[None])
+            bmd = bank.bmd(q, np.array(s.dims, dtype=np.int64), euclid)[0]
+            if i == 0:
+                out[:, k] = bmd
+                continue
+            scale = shps[0].delta / s.delta if s.delta > 0 else np.inf
+            out[:, k] = np.minimum(out[:, k], bmd * scale)
     return out
 
 
 def set_fitted(
-    det: Any, found: Any, data: Any, sigma_min: float, lengths: tuple[int, ...], caps: dict
+    det: Any,
+    found: Any,
+    data: Any,
+    sigma_min: float,
+    lengths: tuple[int, ...],
+    caps: dict,
+    more: dict | None = None,
 ) -> None:
     """Store a search's result (``found``) on the estimator as its learned attributes."""
+    det.more_shapelets_ = dict(more or {})
     det.classes_ = tuple(found.shapelets)
     det.unlearned_classes_ = found.missing
     det.shapelets_ = dict(found.shapelets)

@@ -100,33 +100,33 @@ class ShapeletEventDetector(ParamsMixin):
         Most near-ties per class that the count selection compares.
     supervision : {"presence", "timestamps"}, default "presence"
         Learn from label sets only, or from the event times too (:mod:`mtshapelets._supervision`).
+    max_shapelets : int or None, default None
+        Override the method's most shapelets per class (further ones cover what the first misses).
 
     Attributes
     ----------
     shapelets_ : dict of str to Shapelet
-        The learned shapelet of every class.
+        The learned (first) shapelet of every class.
     classes_ : tuple of str
         Classes in the order of :meth:`transform`'s columns.
     sigma_min_ : float or tuple of float
         The ``sigma_min`` used (given or estimated; a tuple: one per channel).
     n_dims_ : int
         Number of dimensions of the training series.
-    rate_ : float or None
-        Sampling rate given to :meth:`fit` (Hz), if any.
-    dim_names_ : tuple of str or None
-        Dimension names given to :meth:`fit`, if any.
+    rate_, dim_names_ : float or None, tuple of str or None
+        Sampling rate (Hz) and dimension names given to :meth:`fit`, if any.
     lengths_ : tuple of int
         Candidate lengths.
-    n_candidates_ : int
-        Candidates that reached Alg. 2 (BMD features), over all classes.
-    n_windows_ : int
-        Candidates there would be without any pruning.
+    n_candidates_, n_windows_ : int
+        Candidates that reached Alg. 2 (BMD features), and there would be unpruned.
     fit_seconds_ : float
         Wall time of the last :meth:`fit`.
     tuned_params_, tune_scores_ : dict, list of dict, or None
         With ``tune``: the chosen grid values, and each point's F1/precision/recall.
     count_caps_ : dict of str to int
         Per class, the most events one series may give (empty: no cap).
+    more_shapelets_ : dict of str to tuple of Shapelet
+        Per class with several (``max_shapelets``), its further shapelets; events: the union.
 
     Examples
     --------
@@ -172,6 +172,7 @@ class ShapeletEventDetector(ParamsMixin):
         gain_slack: float = 0.05,
         pool_size: int = 64,
         supervision: str = "presence",
+        max_shapelets: int | None = None,
     ) -> None:
         self.sl_max = sl_max
         self.n_lengths = n_lengths
@@ -194,6 +195,7 @@ class ShapeletEventDetector(ParamsMixin):
         self.gain_slack = gain_slack
         self.pool_size = pool_size
         self.supervision = supervision
+        self.max_shapelets = max_shapelets
 
     # ------------------------------------------------------------------ checks
     def _validate_params(self) -> None:
@@ -224,14 +226,11 @@ class ShapeletEventDetector(ParamsMixin):
         Parameters
         ----------
         series_list : sequence of arrays of shape (n_i, D), or Dataset
-            Training episodes.  A :class:`~mtshapelets.Dataset` brings its
-            own labels, rate and dimension names.
+            Training episodes (a :class:`~mtshapelets.Dataset` brings labels, rate, names).
         labels : sequence of iterables of str
-            The classes that occurred in each episode (no times needed);
-            optional only when ``series_list`` is a Dataset.
+            The classes of each episode (no times needed); optional for a Dataset.
         rate : float, optional
-            Sampling rate of the series in Hz; stored (``rate_``) so that
-            tools can turn sample indices into seconds.
+            Sampling rate in Hz, stored (``rate_``) to turn sample indices into seconds.
         dim_names : sequence of str, optional
             Names of the dimensions, stored as ``dim_names_``.
         progress : callable, optional
@@ -239,8 +238,8 @@ class ShapeletEventDetector(ParamsMixin):
             (with clustering and 30 or more series: once when its candidates are
             ready, ``step k/n``, and once when they are scored, ``scored k/n``).
         events : sequence of mappings label -> sample indices, optional
-            Per episode, the times of its events; read only with
-            ``supervision="timestamps"`` (default: a Dataset's own events).
+            Per episode, its event times; read only with ``supervision="timestamps"``
+            (default: a Dataset's own events).
 
         Returns
         -------
@@ -269,13 +268,14 @@ class ShapeletEventDetector(ParamsMixin):
         with numba_threads(self.n_jobs):
             bank = SeriesBank(data.series, sigma_min)
             found = search_tasks(bank, data.label_sets, data.classes, params, n_tasks, progress)
-            caps = _rules.fit_caps(bank, data.label_sets, found, self.get_params(), stamps)
+            more, union = _rules.fit_more(self, bank, data, found, params)
+            caps = _rules.fit_caps(bank, data.label_sets, found, self.get_params(), stamps, union)
         if not found.shapelets:
             raise DataError(
                 "no class could be learned: every episode with a label is shorter than "
                 f"the shortest candidate length {lengths[0]}"
             )
-        _rules.set_fitted(self, found, data, sigma_min, lengths, caps)
+        _rules.set_fitted(self, found, data, sigma_min, lengths, caps, more)
         self.fit_seconds_ = time.perf_counter() - t0
         return self
 

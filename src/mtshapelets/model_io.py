@@ -17,7 +17,10 @@ Schema (version 1)::
      "tuning": {...}}    # only when fitted with tune (see docs/formats.md)
 
 ``count_cap`` (the most events of the class per series) is written only
-when the model has one (``count_cap`` on, ``docs/decisions/learner-rules.md``).
+when the model has one (``count_cap`` on, ``docs/decisions/learner-rules.md``);
+``more`` (a list of further shapelets of the class, each an object like the
+class entry without ``count_cap``) only for a class with several shapelets
+(``max_shapelets``, ``docs/decisions/disjunction.md``).
 
 ``sigma_min`` is a number, or a list of ``n_dims`` numbers (one floor per
 channel).  Floats are written with ``repr`` precision, so a loaded model equals the saved
@@ -60,25 +63,31 @@ def _param_out(value: Any) -> Any:
     return value
 
 
+def _shapelet_out(s: Shapelet) -> dict[str, Any]:
+    return {
+        "dims": list(s.dims),
+        "length": s.length,
+        "values": s.values.tolist(),
+        "delta": float(s.delta),
+        "info_gain": float(s.info_gain),
+        "density": _float_out(s.density),
+        "provenance": dict(s.provenance),
+    }
+
+
 def model_to_dict(det: Any) -> dict[str, Any]:
     """JSON-ready dict of a fitted :class:`~mtshapelets.ShapeletEventDetector`."""
     from mtshapelets import __version__
 
     classes = {}
+    more = getattr(det, "more_shapelets_", {})
     for c in det.classes_:
-        s: Shapelet = det.shapelets_[c]
-        classes[c] = {
-            "dims": list(s.dims),
-            "length": s.length,
-            "values": s.values.tolist(),
-            "delta": float(s.delta),
-            "info_gain": float(s.info_gain),
-            "density": _float_out(s.density),
-            "provenance": dict(s.provenance),
-        }
+        classes[c] = _shapelet_out(det.shapelets_[c])
         cap = getattr(det, "count_caps_", {}).get(c)
         if cap is not None:
             classes[c]["count_cap"] = int(cap)
+        if more.get(c):  # only classes with several shapelets have it
+            classes[c]["more"] = [_shapelet_out(s) for s in more[c]]
     out = {
         "format": FORMAT,
         "schema_version": MODEL_SCHEMA_VERSION,
@@ -303,6 +312,22 @@ def _read_dim_names(data: dict, n_dims: int, where: str) -> tuple[str, ...] | No
     return tuple(names)
 
 
+def _read_more(classes: dict, n_dims: int, where: str) -> dict[str, tuple[Shapelet, ...]]:
+    """Return the further shapelets (``more``) of the classes that have them."""
+    out = {}
+    for label, spec in classes.items():
+        if not isinstance(spec, dict) or "more" not in spec:
+            continue
+        more = spec["more"]
+        w = f"{where}: class {str(label)!r}: more"
+        if not isinstance(more, list) or not more:
+            raise ModelError(f"{w}: must be a non-empty list of shapelets")
+        out[str(label)] = tuple(
+            _read_class(str(label), m, n_dims, f"{w}[{k}]") for k, m in enumerate(more)
+        )
+    return out
+
+
 def _read_caps(classes: dict, where: str) -> dict[str, int]:
     """Return the ``count_cap`` of the classes that have one (an integer >= 1)."""
     return {
@@ -358,6 +383,7 @@ def model_from_dict(data: Any, cls: type, where: str = "model"):
     det.classes_ = tuple(sorted(shapelets))
     det.shapelets_ = {c: shapelets[c] for c in det.classes_}
     det.count_caps_ = _read_caps(classes, where)
+    det.more_shapelets_ = _read_more(classes, n_dims, where)
     det.sigma_min_ = sigma_min
     det.n_dims_ = n_dims
     det.rate_ = _read_rate(data, where)

@@ -61,7 +61,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -70,6 +70,7 @@ from numba import types
 
 from mtshapelets._bank import SigmaMin, check_metric, check_sigma_min, kernel_array, kernel_floor
 from mtshapelets._clock import grid_step
+from mtshapelets._disjunction import UnionBuffer
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import streaming as _kst
 from mtshapelets.detection import RULES, merge_gap, minima_order
@@ -108,6 +109,11 @@ class StreamRules:
         construction or :meth:`StreamingDetector.reset` (the causal
         counterpart of the offline per-series cap, which keeps those of
         smallest distance).  ``None``: no cap.
+    unions : mapping of str to int, or None
+        Per label with several shapelets, the gap of the union of their
+        events (:func:`mtshapelets._disjunction.union_events`): its events
+        are held until no shapelet of the label can still report an earlier
+        one, then merged as offline (and capped per label).  ``None``: none.
 
     Examples
     --------
@@ -118,6 +124,7 @@ class StreamRules:
     detection: str = "minima"
     merge_window: float = 0.5
     count_caps: Sequence[int | None] | None = None
+    unions: Mapping[str, int] | None = None
 
 #: with the excursion rule, the clock keeps the times of this many longest
 #: shapelet lengths beyond the latency (an excursion longer than that gets the
@@ -356,6 +363,8 @@ class StreamingDetector:
         self._caps = self._check_caps(count_caps, len(shps))
         self._emitted = [0] * len(shps)
         self._capping = any(c is not None for c in self._caps)
+        self._union = self._check_unions(rules.unions)
+        self._waiting = False  # the union holds events not yet final
         self._F, self._I = self._pack(shps, orders, floor, euclid, n_dims, rule == "excursion")
         n_shp = len(shps)
         o = int(self._I[_kst.H_I_OUT])
@@ -383,6 +392,34 @@ class StreamingDetector:
             if c is not None and (isinstance(c, bool) or not isinstance(c, int) or c < 1):
                 raise ValueError(f"count_caps entries must be None or integers >= 1, got {c!r}")
         return caps
+
+    def _check_unions(self, unions: Mapping[str, int] | None) -> UnionBuffer | None:
+        """Return the buffer of the labels whose shapelets' events are merged (``None``: none)."""
+        if not unions:
+            return None
+        first: dict[str, int] = {}
+        for k, lab in enumerate(self._labels):
+            first.setdefault(lab, k)
+        for lab, gap in unions.items():
+            if lab not in first or isinstance(gap, bool) or not isinstance(gap, int) or gap < 0:
+                raise ValueError(f"unions: {lab!r} -> {gap!r} needs a label and a gap >= 0")
+        return UnionBuffer(unions, {lab: self._caps[first[lab]] for lab in unions})
+
+    def _bounds(self) -> dict[str, float]:
+        """Per union label, the smallest index an event not yet reported may still have."""
+        n = self.n_seen
+        out: dict[str, float] = {}
+        r0 = int(self._I[_kst.H_I_RUN])
+        for k, (s, o, h) in enumerate(zip(self._shapelets, self._orders, self._half, strict=True)):
+            if s.label not in self._union.gaps:
+                continue
+            if self._rule == "excursion":
+                is_open = self._I[r0 + 3 * k] == 1
+                b = int(self._I[r0 + 3 * k + 1]) + h if is_open else n - s.length + 1 + h
+            else:
+                b = n - (o + s.length - 1 - h)
+            out[s.label] = min(out.get(s.label, math.inf), b)
+        return out
 
     def _check_clock(
         self, rate: float | None, max_gap: float | None
@@ -437,7 +474,12 @@ class StreamingDetector:
             n_dims=base.n_dims,
             rate=rate,
             max_gap=max_gap,
-            rules=StreamRules(base._rule, base._merge_window, base._caps),
+            rules=StreamRules(
+                base._rule,
+                base._merge_window,
+                base._caps,
+                None if base._union is None else base._union.gaps,
+            ),
         )
 
     # ------------------------------------------------------------------ state
@@ -685,7 +727,7 @@ class StreamingDetector:
             if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (self._n_dims,):
                 n = self._one(x, self._F, self._I)
                 if n == 0:
-                    return []
+                    return self._events(self._out_i, self._out_d, 0) if self._waiting else []
                 if n < 0:
                     self._raise_nonfinite(x[None], -1 - n)
                 return self._events(self._out_i, self._out_d, n)
@@ -867,7 +909,7 @@ class StreamingDetector:
             n = self._one(arr, self._F, self._I)
             if n < 0:
                 self._raise_nonfinite(arr[None], -1 - n)
-            return self._events(self._out_i, self._out_d, n) if n else []
+            return self._events(self._out_i, self._out_d, n) if n or self._waiting else []
         if arr.ndim != 2 or arr.shape[1] != dd:
             raise DataError(
                 f"update() expects a sample of shape ({dd},) or a block (B, {dd}), "
@@ -884,7 +926,7 @@ class StreamingDetector:
         n = _kst.update_block(arr, self._F, self._I, out_i, out_d)
         if n < 0:
             self._raise_nonfinite(arr, -1 - n)
-        return self._events(out_i, out_d, n) if n else []
+        return self._events(out_i, out_d, n) if n or self._waiting else []
 
     def _raise_nonfinite(self, block: np.ndarray, flat: int) -> None:
         row, col = divmod(flat, self._n_dims)
@@ -896,7 +938,9 @@ class StreamingDetector:
             "this input was consumed (drop or interpolate the sample and call update() again)"
         )
 
-    def _events(self, out_i: np.ndarray, out_d: np.ndarray, n: int) -> list[Event]:
+    def _events(
+        self, out_i: np.ndarray, out_d: np.ndarray, n: int, final: bool = False
+    ) -> list[Event]:
         labels = self._labels
         half = self._half
         rows = out_i[:n].tolist()
@@ -904,17 +948,33 @@ class StreamingDetector:
         events = [
             (at, off + half[s], labels[s], d, s) for (s, off, at), d in zip(rows, dist, strict=True)
         ]
-        if n > 1:
+        if self._union is not None:
+            events = self._merged(events, final)
+        if len(events) > 1:
             events.sort(key=lambda e: (e[0], e[1], e[2]))
         if self._capping:
             events = self._capped(events)
         return [Event(lab, idx, d, at - idx) for at, idx, lab, d, _ in events]
+
+    def _merged(self, events: list[tuple], final: bool) -> list[tuple]:
+        """Hold the events of union labels until final, then merge them (:class:`UnionBuffer`)."""
+        union = self._union
+        assert union is not None
+        union.pending += [e for e in events if e[2] in union.gaps]
+        out = [e for e in events if e[2] not in union.gaps]
+        bounds = {lab: math.inf for lab in union.gaps} if final else self._bounds()
+        out += union.release(bounds, self.n_seen - 1)
+        self._waiting = bool(union.pending)
+        return out
 
     def _capped(self, events: list[tuple]) -> list[tuple]:
         """Drop the events beyond their shapelet's cap since the last reset (confirmation order)."""
         keep = []
         for e in events:
             s = e[4]
+            if self._union is not None and e[2] in self._union.gaps:
+                keep.append(e)  # capped per label by the union
+                continue
             self._emitted[s] += 1
             cap = self._caps[s]
             if cap is None or self._emitted[s] <= cap:
@@ -954,7 +1014,7 @@ class StreamingDetector:
         out_i = np.empty((cap, 3), dtype=np.int64)
         out_d = np.empty(cap)
         n = _kst.finish(self._F, self._I, out_i, out_d)
-        events = self._events(out_i, out_d, n) if n else []
+        events = self._events(out_i, out_d, n, final=True) if n or self._waiting else []
         self._restart()
         return events
 
@@ -964,6 +1024,9 @@ class StreamingDetector:
         r = int(self._I[_kst.H_I_RUN])
         self._I[r : r + 3 * len(self._shapelets)] = 0
         self._emitted = [0] * len(self._shapelets)
+        if self._union is not None:
+            self._union.reset()
+        self._waiting = False
 
     def reset(self) -> None:
         """Forget the stream: the next sample is sample 0 of a new series.
