@@ -44,7 +44,11 @@ def _union_caps(det: ShapeletEventDetector, train) -> dict[str, int]:
     finally:
         det.count_caps_ = saved
     for c in det.classes_:
-        n = [sum(e.label == c for e in evs) for evs, lab in zip(found, train.labels) if c in lab]
+        n = [
+            sum(e.label == c for e in evs)
+            for evs, lab in zip(found, train.labels, strict=True)
+            if c in lab
+        ]
         caps[c] = max(1, max(n, default=1))
     return caps
 

@@ -180,8 +180,13 @@ def test_formats_documents_every_model_key(model_dict, stamped_provenance):
         # every parameter of the table; some are written only when not the default
         "params": {p.key: None for p in PARAMS},
         "training": model_dict["training"],
-        "class": c,
-        "provenance": {**c["provenance"], **stamped_provenance},
+        # more: only for a class with several shapelets; its provenance keys with it
+        "class": {**c, "more": None},
+        "provenance": {
+            **c["provenance"],
+            **stamped_provenance,
+            **dict.fromkeys(("disjunct", "covers", "delta_ig")),
+        },
     }
     for marker, obj in parts.items():
         assert set(_documented_keys(marker)) == set(obj), f"formats.md, model-keys: {marker}"

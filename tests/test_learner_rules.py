@@ -10,6 +10,7 @@ import pytest
 from mtshapelets import ShapeletEventDetector
 from mtshapelets._bank import SeriesBank
 from mtshapelets._kernels.matches import excursion_offsets
+from mtshapelets._rules import METHODS
 from mtshapelets._search import MatchRule, _count_score, match_counts
 from mtshapelets.detection import apply_cap, detect_shapelet, merge_gap
 from mtshapelets.errors import ModelError
@@ -163,7 +164,12 @@ def test_count_cap_from_training_limits_detection():
         labels.append({"bump"} if i % 2 == 0 else set())
     det = ShapeletEventDetector(sl_max=10, n_lengths=1, w_ext=4, sigma_min=0.2)
     det.fit(series, labels)
-    assert det.rules() == {"selection": "gain", "detection": "minima", "count_cap": True}
+    assert det.rules() == {
+        "selection": "gain",
+        "detection": "minima",
+        "count_cap": True,
+        "max_shapelets": METHODS["default"]["max_shapelets"],
+    }
     assert det.count_caps_ == {"bump": 1}
     test = rng.normal(0, 0.05, size=(200, 1))
     for a in (20, 80, 140):
@@ -255,6 +261,7 @@ def test_method_rules_and_overrides():
         "selection": "gain",
         "detection": "minima",
         "count_cap": False,
+        "max_shapelets": 1,
     }
     det = ShapeletEventDetector(method="paper", detection="excursion")
     assert det.rules()["detection"] == "excursion"

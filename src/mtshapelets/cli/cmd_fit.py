@@ -44,12 +44,13 @@ def _fit(args: argparse.Namespace, progress) -> int:
     det.fit(ds, progress=progress)  # the Dataset: labels, rate, names, event times (tune)
     det.save(args.output)
     for c in det.classes_:
-        s = det.shapelets_[c]
-        dims = ",".join(ds.dim_names[d] for d in s.dims)
-        print(
-            f"{c:20s} length {s.length:3d}  dims {dims:8s} delta {s.delta:.4f}  "
-            f"IG {s.info_gain:.4f}"
-        )
+        for k, s in enumerate((det.shapelets_[c], *det.more_shapelets_.get(c, ()))):
+            dims = ",".join(ds.dim_names[d] for d in s.dims)
+            name = c if k == 0 else f"  or ({k + 1})"  # a further shapelet of the class
+            print(
+                f"{name:20s} length {s.length:3d}  dims {dims:8s} delta {s.delta:.4f}  "
+                f"IG {s.info_gain:.4f}"
+            )
     for c in det.unlearned_classes_:
         print(f"{c:20s} not learned (its episodes are shorter than every candidate length)")
     sys.stderr.write(
