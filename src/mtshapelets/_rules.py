@@ -47,8 +47,9 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
     # measured rule by rule (docs/decisions/learner-rules.md): only the count cap
     # never fell below the paper; the count selection and the excursion rule cost
     # recall on some seeds, so they are off (and stay available as overrides)
-    # a second shapelet per class where one is not enough: docs/decisions/disjunction.md
-    "default": {"selection": "gain", "detection": "minima", "count_cap": True, "max_shapelets": 2},
+    # further shapelets per class (max_shapelets > 1) traded precision for recall on
+    # the hard scenario and cost fit time: off (docs/decisions/disjunction.md)
+    "default": {"selection": "gain", "detection": "minima", "count_cap": True, "max_shapelets": 1},
 }
 
 
