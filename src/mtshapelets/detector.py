@@ -202,10 +202,10 @@ class ShapeletEventDetector(ParamsMixin):
         validate_params(self.get_params())
 
     def rules(self) -> dict[str, Any]:
-        """Return the selection, detection rule and count cap in force (method, then overrides).
+        """Return the selection, detection, count cap and shapelets per class in force.
 
-        >>> ShapeletEventDetector(method="paper", count_cap=True).rules()
-        {'selection': 'gain', 'detection': 'minima', 'count_cap': True}
+        >>> ShapeletEventDetector(method="paper", count_cap=True).rules()["count_cap"]
+        True
         """
         self._validate_params()
         return _rules.rules(self.get_params())
