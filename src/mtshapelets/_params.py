@@ -810,6 +810,17 @@ PARAMS: tuple[Param, ...] = (
         help="what fit learns from: presence (label sets only) or timestamps (the event times "
         "too: candidates at them, matches scored by place)",
     ),
+    Param(
+        "max_shapelets",
+        Optional(IntRange(1)),
+        None,
+        "override the method's most shapelets per class: further ones are searched on the "
+        "training episodes the class's shapelets miss (docs/decisions/disjunction.md)",
+        "--max-shapelets",
+        "K",
+        default_text="default: the method's",
+        omit_default=True,
+    ),
 )
 
 
