@@ -223,3 +223,88 @@ def test_window_sum_adds_each_cell_as_the_plain_loop(rng):
                             row, p
                         ]
         assert acc.tolist() == want.tolist()
+
+
+def _subset_by_subset(bank, positives, subsets, length, extrema, d_max, euclid):
+    """The plain route: candidates and clustering of each subset on its own."""
+    from mtshapelets.candidates import cluster_sets
+
+    out = []
+    for dims in subsets:
+        d = np.array(dims, dtype=np.int64)
+        sets = [class_candidates(bank, p, d, length, extrema, None, euclid) for p in positives]
+        out.append(cluster_sets(bank, sets, d_max, euclid))
+    return out
+
+
+@pytest.mark.twin
+@pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
+def test_subsets_clustered_together_match_one_at_a_time(rng, metric):
+    # the shared first round (per-channel distances to a few leaders, member
+    # sums per group of mark bits less the non-members) must keep the same
+    # candidates, in the same order, as clustering each subset on its own;
+    # near-flat and constant channels (one giant cluster), lengths 1-9,
+    # with and without extrema, d_max small (many clusters) to large (one)
+    from mtshapelets._search import dimension_subsets
+    from mtshapelets.candidates import cluster_subsets
+
+    euclid = metric == "euclidean"
+    for _ in range(naive.rounds(2)):
+        n_dims = int(rng.integers(2, 5))
+        series = [random_series(rng, int(rng.integers(20, 70)), n_dims) for _ in range(7)]
+        series[2][:, -1] = 3.0  # a constant channel
+        for s in series[3:5]:
+            s[:, 0] = 0.01 * s[:, 0]  # near flat: std below sigma_min
+        bank = SeriesBank(series, 0.3)
+        positives = [np.array([0, 1, 2, 3]), np.array([2, 4, 5, 6]), np.array([1])]
+        subsets = dimension_subsets(n_dims)
+        for length in (1, 2, 5, 9):
+            for extrema in (bank_extrema(bank, 3), None):
+                for d_max in (0.05, 0.4, 1.5):
+                    got = cluster_subsets(bank, positives, subsets, length, extrema, d_max, euclid)
+                    want = _subset_by_subset(
+                        bank, positives, subsets, length, extrema, d_max, euclid
+                    )
+                    for gs, ws in zip(got, want, strict=True):
+                        for g, w in zip(gs, ws, strict=True):
+                            assert g.dims.tolist() == w.dims.tolist()
+                            assert g.episodes.tolist() == w.episodes.tolist()
+                            assert g.starts.tolist() == w.starts.tolist()
+                            assert g.n_before_clustering == w.n_before_clustering
+
+
+def test_subsets_clustered_together_fall_back_when_the_buffer_is_short(rng):
+    # d_max tiny on white noise: every candidate is its own cluster and its
+    # own 1-NN, so the kept candidates of all subsets together outgrow the
+    # kernel's buffer; that class is then clustered subset by subset, with
+    # the same result
+    from mtshapelets._kernels import cluster as kc
+    from mtshapelets._search import dimension_subsets
+    from mtshapelets.candidates import cluster_subsets
+
+    series = [rng.normal(size=(60, 2)) for _ in range(3)]
+    bank = SeriesBank(series, 0.3)
+    positives = [np.array([0, 1, 2])]
+    subsets = dimension_subsets(2)
+    got = cluster_subsets(bank, positives, subsets, 8, None, 1e-9, False)
+    mean, inv = bank.stats(8)
+    upos = np.concatenate([bank.offsets[e] + np.arange(53) for e in range(3)]).astype(np.int64)
+    bits = np.array([1, 2, 3], dtype=np.int64)
+    _, _, _, ok = kc.cluster_subsets(
+        bank.data,
+        mean,
+        inv,
+        upos,
+        np.full(upos.shape[0], 3, dtype=np.int64),
+        np.array([0, upos.shape[0]], dtype=np.int64),
+        (bits, np.array([0, 1, 2, 4], dtype=np.int64), np.array([0, 1, 0, 1], dtype=np.int64)),
+        np.zeros(1, dtype=np.int64),
+        8,
+        1e-9,
+        0.3,
+        False,
+    )
+    assert not ok[0]
+    want = _subset_by_subset(bank, positives, subsets, 8, None, 1e-9, False)
+    for gs, ws in zip(got, want, strict=True):
+        assert gs[0].starts.tolist() == ws[0].starts.tolist() and len(gs[0]) == 159

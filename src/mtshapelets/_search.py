@@ -29,7 +29,14 @@ from mtshapelets._kernels import matches as _km
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import threshold as _kt
 from mtshapelets._kernels import windows as _kw
-from mtshapelets.candidates import PRUNING, bank_extrema, class_candidates, cluster_sets
+from mtshapelets.candidates import (
+    MAX_SHARED_DIMS,
+    PRUNING,
+    bank_extrema,
+    class_candidates,
+    cluster_sets,
+    cluster_subsets,
+)
 from mtshapelets.detection import merge_gap, minima_order
 from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Shapelet
@@ -415,11 +422,17 @@ def search(
     chosen = range(len(every)) if subsets is None else sorted(subsets)
     steps = len(chosen) * len(params.lengths)
     step = 0
-    for di in chosen:
+    shared = {}
+    if use_cluster and params.stamps is None and bank.n_dims <= MAX_SHARED_DIMS:
+        shared = _shared_candidates(state, [every[di] for di in chosen], extrema)
+    for k, di in enumerate(chosen):
         dims_t = every[di]
         for li, length in enumerate(params.lengths):
             step += 1
-            sets = _step_candidates(state, dims_t, length, extrema, use_cluster)
+            if shared:
+                sets = _count_step(state, shared.pop((k, li)), length)
+            else:
+                sets = _step_candidates(state, dims_t, length, extrema, use_cluster)
             if scout:
                 plan.append((di, li, dims_t, sets))
             else:
@@ -653,6 +666,32 @@ def _step_candidates(state: SearchState, dims_t, length, extrema, use_cluster) -
     if use_cluster:
         clustered = cluster_sets(bank, list(sets.values()), float(state.params.d_max), euclid)
         sets = dict(zip(sets, clustered, strict=True))
+    state.n_candidates += sum(len(cs) for cs in sets.values())
+    return sets
+
+
+def _shared_candidates(state: SearchState, subsets: list, extrema) -> dict:
+    """Clustered candidates of every class for every (subset, length), lengths at a time.
+
+    ``out[(k, li)]``: the sets :func:`_step_candidates` gives for
+    ``subsets[k]`` and length ``li``, computed by :func:`cluster_subsets`
+    (the first round of the clustering shared between the subsets).
+    """
+    bank, euclid, d_max = state.bank, state.params.euclid, float(state.params.d_max)
+    positives = [np.flatnonzero(yc) for yc in state.y.values()]
+    out = {}
+    for li, length in enumerate(state.params.lengths):
+        got = cluster_subsets(bank, positives, subsets, length, extrema, d_max, euclid)
+        for k, per_class in enumerate(got):
+            out[(k, li)] = dict(zip(state.y, per_class, strict=True))
+    return out
+
+
+def _count_step(state: SearchState, sets: dict, length: int) -> dict:
+    """Add one step's windows and candidates to the counts of ``state``; return ``sets``."""
+    lengths = state.bank.lengths
+    for yc in state.y.values():
+        state.n_windows += int(np.maximum(lengths[np.flatnonzero(yc)] - length + 1, 0).sum())
     state.n_candidates += sum(len(cs) for cs in sets.values())
     return sets
 

@@ -157,12 +157,18 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
         ("extrema.extrema_centres", extrema.extrema_centres, (f1, i8)),
         ("extrema.bank_extrema", extrema.bank_extrema, (f2, i1, i1, i8)),
         ("extrema.candidate_starts", extrema.candidate_starts, (i1, i1, i8, i1, i1, i1, i8, b1)),
+        ("extrema.candidate_marks", extrema.candidate_marks, (i1, i1, i8, i1, i1, i1, i8, b1)),
         ("windows.gather_znorm", windows.gather_znorm, (f2, f2, f2, i1, i1, i8)),
         ("cluster.leader_cluster", cluster.leader_cluster, (f2, f2, f2, i1, i1, i8, f8, f8, b1)),
         (
             "cluster.cluster_groups",
             cluster.cluster_groups,
             (f2, f2, f2, i1, i1, i1, i1, i8, f8, f8, b1),
+        ),
+        (
+            "cluster.cluster_subsets",
+            cluster.cluster_subsets,
+            (f2, f2, f2, i1, i1, i1, nt.UniTuple(i1, 3), i1, i8, f8, f8, b1),
         ),
         ("distance.bmd_bank", distance.bmd_bank, (f3, i1, f2, f2, f2, i1, i1, b1, i8)),
         ("distance.profile_one", distance.profile_one, (f3, i1, f2, f2, f2, i8, i8, b1)),

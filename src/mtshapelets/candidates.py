@@ -203,3 +203,89 @@ def cluster_sets(
             CandidateSet(dims, length, cs.episodes[keep], cs.starts[keep], cs.n_before_clustering)
         )
     return out
+
+
+#: dimension subsets are clustered together (:func:`cluster_subsets`) when
+#: every dimension's mark fits one bit of an int64
+MAX_SHARED_DIMS = 62
+
+
+def cluster_subsets(
+    bank: SeriesBank,
+    positives: list[np.ndarray],
+    subsets: list[tuple[int, ...]],
+    length: int,
+    extrema: tuple[np.ndarray, np.ndarray] | None,
+    d_max: float,
+    euclid: bool,
+) -> list[list[CandidateSet]]:
+    """Alg. 5 + Alg. 6 for every dimension subset of one length, the classes in parallel.
+
+    ``positives[c]`` are the episodes of class ``c``.  Returns
+    ``out[s][c]``: what :func:`class_candidates` followed by
+    :func:`cluster_sets` gives for subset ``subsets[s]`` and class ``c``
+    (the same candidates, kept in the same order), with the first round of
+    every clustering shared between the subsets
+    (:func:`mtshapelets._kernels.cluster.cluster_subsets`).
+    """
+    every = sorted({x for dims in subsets for x in dims})
+    if extrema is None:
+        ptr = np.zeros(1, dtype=np.int64)
+        idx = np.zeros(0, dtype=np.int64)
+    else:
+        ptr, idx = extrema
+    union = np.array(every, dtype=np.int64)
+    marked = [
+        _ke.candidate_marks(
+            ptr,
+            idx,
+            bank.n_dims,
+            np.ascontiguousarray(pos, dtype=np.int64),
+            union,
+            bank.lengths,
+            int(length),
+            extrema is not None,
+        )
+        for pos in positives
+    ]
+    sizes = np.array([m[0].shape[0] for m in marked], dtype=np.int64)
+    uptr = np.zeros(len(marked) + 1, dtype=np.int64)
+    uptr[1:] = np.cumsum(sizes)
+    upos = np.concatenate([bank.offsets[e] + s for e, s, _ in marked]).astype(np.int64)
+    umask = np.concatenate([m for _, _, m in marked]).astype(np.int64)
+    sub_bits = np.array([sum(1 << x for x in dims) for dims in subsets], dtype=np.int64)
+    sub_ptr = np.zeros(len(subsets) + 1, dtype=np.int64)
+    sub_ptr[1:] = np.cumsum([len(dims) for dims in subsets])
+    sub_rows = np.array([x for dims in subsets for x in dims], dtype=np.int64)
+    mean, inv = bank.stats(length)
+    by_size = np.argsort(-sizes, kind="stable")
+    order = np.concatenate([by_size[0::2], by_size[1::2]]).astype(np.int64)
+    kept, bptr, where, ok = _kc.cluster_subsets(
+        bank.data,
+        mean,
+        inv,
+        upos,
+        umask,
+        uptr,
+        (sub_bits, sub_ptr, sub_rows),
+        order,
+        int(length),
+        float(d_max),
+        bank.sigma_min,
+        euclid,
+    )
+    out: list[list[CandidateSet]] = [[] for _ in subsets]
+    for g, (eps, starts, marks) in enumerate(marked):
+        for s, dims_t in enumerate(subsets):
+            dims = np.array(dims_t, dtype=np.int64)
+            if not ok[g]:  # more clusters than the buffer holds: one subset at a time
+                keep = np.flatnonzero(marks & sub_bits[s])
+                cs = CandidateSet(dims, int(length), eps[keep], starts[keep], int(keep.shape[0]))
+                out[s].append(cluster_sets(bank, [cs], float(d_max), euclid)[0])
+                continue
+            at = int(bptr[g] + where[g, 0, s])
+            keep = kept[at : at + where[g, 1, s]]
+            out[s].append(
+                CandidateSet(dims, int(length), eps[keep], starts[keep], int(where[g, 2, s]))
+            )
+    return out

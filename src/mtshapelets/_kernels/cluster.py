@@ -223,6 +223,44 @@ def leader_cluster(
     metrics), and when that exceeds the nearest distance found among the
     pool it cannot be the 1-NN.
     """
+    n = positions.shape[0]
+    a_lead = np.empty(n)  # distance of each pool member to the current leader
+    acc = np.zeros(dims.shape[0] * length)  # sum of the next centre's members
+    cnt = _first_round(data, mean, inv, dims, positions, length, d_max, euclid, a_lead, acc)
+    return _later_rounds(
+        data, mean, inv, dims, positions, length, (d_max, sigma_min), euclid, a_lead, acc, cnt
+    )
+
+
+@njit(**NJIT_FLAGS)
+def _first_round(data, mean, inv, dims, positions, length, d_max, euclid, a_lead, acc) -> int:
+    """Round 0 of Alg. 6: every distance to the leader (candidate 0) into ``a_lead``.
+
+    Adds the members (within ``d_max`` of the leader) to ``acc`` in index
+    order and returns their number.
+    """
+    lead = np.empty((dims.shape[0], length))
+    _gather_one(data, mean, inv, dims, positions[0], length, lead)
+    lf = lead.reshape(-1)
+    cnt = 0
+    for i in range(positions.shape[0]):
+        a = dist_window(data, mean, inv, dims, positions[i], length, lf, euclid)
+        a_lead[i] = a
+        if a <= d_max:
+            add_window(data, mean, inv, dims, positions[i], length, acc)
+            cnt += 1
+    return cnt
+
+
+@njit(**NJIT_FLAGS)
+def _later_rounds(data, mean, inv, dims, positions, length, limits, euclid, a_lead, acc, cnt):
+    """Alg. 6 from the first centre on, given round 0 (:func:`_first_round`).
+
+    ``a_lead`` holds every candidate's distance to the leader (candidate 0),
+    ``acc`` the sum of its ``cnt`` members; ``limits`` is ``(d_max,
+    sigma_min)``.  Returns ``(nn, sizes)`` as :func:`leader_cluster`.
+    """
+    d_max, sigma_min = limits
     k = dims.shape[0]
     n = positions.shape[0]
     cells = k * length
@@ -232,18 +270,8 @@ def leader_cluster(
     centres = []
     nn_list = []
     sizes = []
-    acc = np.zeros(cells)  # sum of the next centre's members
-    cnt = 0
     lead = np.empty(cells)  # the current leader's window, flat
     lead2 = lead.reshape((k, length))
-    a_lead = np.empty(n)  # distance of each pool member to the current leader
-    _gather_one(data, mean, inv, dims, positions[0], length, lead2)  # round 0: candidate 0
-    for i in range(n):
-        a = dist_window(data, mean, inv, dims, positions[i], length, lead, euclid)
-        a_lead[i] = a
-        if a <= d_max:
-            add_window(data, mean, inv, dims, positions[i], length, acc)
-            cnt += 1
     while True:
         centre = znorm_flat(acc / cnt, k, sigma_min)
         j = len(centres)
@@ -357,3 +385,317 @@ def cluster_groups(
                 c += 1
         count[g] = c
     return kept, count
+
+
+# ---------------------------------------------------------------------------
+# Alg. 6 for every dimension subset of one (class, length) at once
+#
+# The candidate set of a subset S is the union of the extrema windows of its
+# dimensions: the windows of the union U over all dimensions whose mark bits
+# (which dimensions' extrema made them candidates) meet S, in U's order.  In
+# round 0 every candidate is compared with the leader (the first candidate)
+# and the members are summed; the subsets share that work.  The leader of S
+# is the first window of U that S holds, so few subsets have their own; the
+# distance of a window to a leader is a sum over channels, so per-channel sums
+# to each leader are computed once and added per subset; and the sum of the
+# members is the sum of the whole set (per group of windows with the same
+# mark bits, shared) less the non-members, when those are the fewer.
+
+
+@njit(**NJIT_REDUCE_FLAGS)
+def _chan_dist(t: np.ndarray, mu: float, sc: float, c: np.ndarray, euclid: bool) -> float:
+    """Sum over one channel of ``|z - c|`` (or ``(z - c)^2``), ``z = (t - mu) * sc``."""
+    s = 0.0
+    if euclid:
+        for j in range(t.shape[0]):
+            d = (t[j] - mu) * sc - c[j]
+            s += d * d
+    else:
+        for j in range(t.shape[0]):
+            s += abs((t[j] - mu) * sc - c[j])
+    return s
+
+
+@njit(**NJIT_FLAGS)
+def _sub_window(data, mean, inv, dims, p, length, acc) -> None:
+    """``acc -= `` the z-normalised window at ``p`` (the mirror of :func:`add_window`)."""
+    for xi in range(dims.shape[0]):
+        row = dims[xi]
+        mu = mean[row, p]
+        sc = inv[row, p]
+        t = data[row, p : p + length]
+        a = acc[xi * length : (xi + 1) * length]
+        for j in range(length):
+            a[j] -= (t[j] - mu) * sc
+
+
+@njit(**NJIT_FLAGS)
+def _bit_rows(bits: int, n_rows: int) -> np.ndarray:
+    """Return the rows whose bit is set in ``bits``, ascending."""
+    c = 0
+    for r in range(n_rows):
+        if (bits >> r) & 1:
+            c += 1
+    out = np.empty(c, dtype=np.int64)
+    c = 0
+    for r in range(n_rows):
+        if (bits >> r) & 1:
+            out[c] = r
+            c += 1
+    return out
+
+
+@njit(**NJIT_FLAGS)
+def _mask_sums(data, mean, inv, upos, gid, n_groups, rows, length) -> np.ndarray:
+    """Per group of equal mark bits, the sum of its z-normalised windows on ``rows``.
+
+    ``out[g, xi * length + j]``: windows of group ``g`` in U's order.
+    """
+    out = np.zeros((n_groups, rows.shape[0] * length))
+    for i in range(upos.shape[0]):
+        add_window(data, mean, inv, rows, upos[i], length, out[gid[i]])
+    return out
+
+
+@njit(**NJIT_FLAGS)
+def _leader_profile(data, mean, inv, upos, umask, ubits, col, length, euclid, prof):
+    """Per-channel distance sums of every window of U that meets ``ubits`` to its leader.
+
+    The leader is the first such window; ``prof[i, col[row]]`` for each row of
+    ``ubits``.  Returns the leader's index into U.
+    """
+    rows = _bit_rows(ubits, data.shape[0])
+    lead_i = -1
+    for i in range(upos.shape[0]):
+        if umask[i] & ubits:
+            lead_i = i
+            break
+    lead = np.empty((rows.shape[0], length))
+    _gather_one(data, mean, inv, rows, upos[lead_i], length, lead)
+    for i in range(lead_i, upos.shape[0]):
+        if not umask[i] & ubits:
+            continue
+        p = upos[i]
+        for xi in range(rows.shape[0]):
+            row = rows[xi]
+            prof[i, col[row]] = _chan_dist(
+                data[row, p : p + length], mean[row, p], inv[row, p], lead[xi], euclid
+            )
+    return lead_i
+
+
+@njit(**NJIT_FLAGS)
+def _subset_first_round(
+    data, mean, inv, upos, umask, bits, rows, col, prof, sums, masks, length, d_max, euclid
+):
+    """Round 0 of Alg. 6 for the subset ``bits`` (rows ``rows``) from the shared sums.
+
+    Returns ``(idx, a_lead, acc, cnt)``: the subset's candidates as indices
+    into U, their distances to the leader, the sum of the members and their
+    number.  The distance is the per-channel sums of ``prof`` added in the
+    order of ``rows``; the members' sum is added in index order when the
+    members are the fewer (as :func:`_first_round`), else it is the sums of
+    the mark groups the subset holds (``sums``, ``masks``) less the non-members.
+    """
+    n_u = upos.shape[0]
+    n = 0
+    for i in range(n_u):
+        if umask[i] & bits:
+            n += 1
+    idx = np.empty(n, dtype=np.int64)
+    n = 0
+    for i in range(n_u):
+        if umask[i] & bits:
+            idx[n] = i
+            n += 1
+    k = rows.shape[0]
+    cells = k * length
+    a_lead = np.empty(n)
+    cnt = 0
+    for t in range(n):
+        i = idx[t]
+        s = 0.0
+        for xi in range(k):
+            s += prof[i, col[rows[xi]]]
+        a = np.sqrt(s / cells) if euclid else s / cells
+        a_lead[t] = a
+        if a <= d_max:
+            cnt += 1
+    acc = np.zeros(cells)
+    if cnt <= n - cnt:
+        for t in range(n):
+            if a_lead[t] <= d_max:
+                add_window(data, mean, inv, rows, upos[idx[t]], length, acc)
+        return idx, a_lead, acc, cnt
+    for g in range(masks.shape[0]):
+        if not masks[g] & bits:
+            continue
+        for xi in range(k):
+            c0 = col[rows[xi]] * length
+            acc[xi * length : (xi + 1) * length] += sums[g, c0 : c0 + length]
+    for t in range(n):
+        if a_lead[t] > d_max:
+            _sub_window(data, mean, inv, rows, upos[idx[t]], length, acc)
+    return idx, a_lead, acc, cnt
+
+
+@njit(**NJIT_FLAGS)
+def cluster_subsets_one(
+    data,
+    mean,
+    inv,
+    upos,
+    umask,
+    sub_bits,
+    sub_ptr,
+    sub_rows,
+    length,
+    d_max,
+    sigma_min,
+    euclid,
+    out,
+    where,
+):
+    """Alg. 6 on the candidate set of every subset of one group (class) of U.
+
+    ``upos``/``umask``: U's windows (absolute starts) and mark bits;
+    subset ``s`` has bits ``sub_bits[s]`` and rows ``sub_rows[sub_ptr[s]:
+    sub_ptr[s + 1]]``.  The distinct 1-NN of subset ``s``'s centres, as
+    indices into U in the order the clusters formed, go to ``out`` from
+    ``where[0, s]`` on (``where[1, s]`` of them); ``where[2, s]`` is the size of
+    its candidate set.  Returns False (and stops) if ``out`` is too short.
+    """
+    n_sub = sub_bits.shape[0]
+    all_bits = 0
+    for s in range(n_sub):
+        all_bits |= sub_bits[s]
+    rows_all = _bit_rows(all_bits, data.shape[0])
+    col = np.full(data.shape[0], -1, dtype=np.int64)
+    for xi in range(rows_all.shape[0]):
+        col[rows_all[xi]] = xi
+    masks = np.unique(umask & all_bits)
+    gid = np.searchsorted(masks, umask & all_bits)
+    sums = _mask_sums(data, mean, inv, upos, gid, masks.shape[0], rows_all, length)
+    prof = np.empty((upos.shape[0], rows_all.shape[0]))
+    lead_of = np.full(n_sub, -1, dtype=np.int64)
+    for s in range(n_sub):
+        for i in range(upos.shape[0]):
+            if umask[i] & sub_bits[s]:
+                lead_of[s] = i
+                break
+    done = np.zeros(n_sub, dtype=np.bool_)
+    used = 0
+    for s0 in range(n_sub):
+        if done[s0] or lead_of[s0] < 0:
+            continue
+        ubits = 0
+        for s in range(s0, n_sub):
+            if lead_of[s] == lead_of[s0]:
+                ubits |= sub_bits[s]
+        _leader_profile(data, mean, inv, upos, umask, ubits, col, length, euclid, prof)
+        for s in range(s0, n_sub):
+            if lead_of[s] != lead_of[s0]:
+                continue
+            done[s] = True
+            rows = sub_rows[sub_ptr[s] : sub_ptr[s + 1]]
+            idx, a_lead, acc, cnt = _subset_first_round(
+                data,
+                mean,
+                inv,
+                upos,
+                umask,
+                sub_bits[s],
+                rows,
+                col,
+                prof,
+                sums,
+                masks,
+                length,
+                d_max,
+                euclid,
+            )
+            where[2, s] = idx.shape[0]
+            where[0, s] = used
+            nn, _ = _later_rounds(
+                data,
+                mean,
+                inv,
+                rows,
+                upos[idx],
+                length,
+                (d_max, sigma_min),
+                euclid,
+                a_lead,
+                acc,
+                cnt,
+            )
+            seen = np.zeros(idx.shape[0], dtype=np.bool_)
+            for j in range(nn.shape[0]):
+                if seen[nn[j]]:
+                    continue
+                seen[nn[j]] = True
+                if used >= out.shape[0]:
+                    return False
+                out[used] = idx[nn[j]]
+                used += 1
+                where[1, s] += 1
+    return True
+
+
+@njit(**NJIT_PARALLEL_FLAGS)
+def cluster_subsets(
+    data: np.ndarray,
+    mean: np.ndarray,
+    inv: np.ndarray,
+    upos: np.ndarray,
+    umask: np.ndarray,
+    uptr: np.ndarray,
+    subsets: tuple[np.ndarray, np.ndarray, np.ndarray],
+    order: np.ndarray,
+    length: int,
+    d_max: float,
+    sigma_min: float,
+    euclid: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`cluster_subsets_one` on several groups (one per class) in parallel.
+
+    Group ``g`` is ``upos[uptr[g]:uptr[g+1]]`` (with its ``umask``);
+    ``subsets`` is ``(sub_bits, sub_ptr, sub_rows)``.  Groups run in the
+    sequence ``order``.  Returns ``(kept, bptr, where, ok)``: the kept
+    candidates of group ``g`` and subset ``s`` (indices into the group) are
+    ``kept[bptr[g] + where[g, 0, s]:]``, ``where[g, 1, s]`` of them, out of
+    ``where[g, 2, s]``; ``ok[g]`` is False where its buffer was too short (the
+    caller clusters that group another way).
+    """
+    sub_bits, sub_ptr, sub_rows = subsets
+    n_groups = uptr.shape[0] - 1
+    n_sub = sub_bits.shape[0]
+    bptr = np.zeros(n_groups + 1, dtype=np.int64)
+    for g in range(n_groups):
+        bptr[g + 1] = bptr[g] + max(uptr[g + 1] - uptr[g], 8 * n_sub)
+    kept = np.empty(bptr[-1], dtype=np.int64)
+    where = np.zeros((n_groups, 3, n_sub), dtype=np.int64)
+    ok = np.ones(n_groups, dtype=np.bool_)
+    for t in prange(n_groups):
+        g = order[t]
+        a = uptr[g]
+        b = uptr[g + 1]
+        if b == a:
+            continue
+        ok[g] = cluster_subsets_one(
+            data,
+            mean,
+            inv,
+            upos[a:b],
+            umask[a:b],
+            sub_bits,
+            sub_ptr,
+            sub_rows,
+            length,
+            d_max,
+            sigma_min,
+            euclid,
+            kept[bptr[g] : bptr[g + 1]],
+            where[g],
+        )
+    return kept, bptr, where, ok

@@ -153,3 +153,65 @@ def candidate_starts(
                 starts[k] = s
                 k += 1
     return eps[:k], starts[:k]
+
+
+@njit(**NJIT_FLAGS)
+def candidate_marks(
+    ext_ptr: np.ndarray,
+    ext_idx: np.ndarray,
+    n_dims: int,
+    positives: np.ndarray,
+    dims: np.ndarray,
+    lengths: np.ndarray,
+    length: int,
+    use_extrema: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`candidate_starts` with the dimensions that made each window a candidate.
+
+    Returns ``(eps, starts, marks)``: bit ``x`` of ``marks[i]`` is set when
+    an extremum of dimension ``x`` (one of ``dims``, each below 63) is the
+    centre of window ``i`` (every bit of ``dims`` without ``use_extrema``).
+    The candidates of a subset ``S`` of ``dims`` are then exactly the windows
+    whose marks meet ``S``, in this order.
+    """
+    half = length // 2
+    every = 0
+    for x in dims:
+        every |= 1 << x
+    total = 0
+    for e in positives:
+        if lengths[e] >= length:
+            total += lengths[e] - length + 1
+    eps = np.empty(total, dtype=np.int64)
+    starts = np.empty(total, dtype=np.int64)
+    marks = np.empty(total, dtype=np.int64)
+    k = 0
+    for e in positives:
+        n = lengths[e]
+        if n < length:
+            continue
+        m = n - length + 1
+        if not use_extrema:
+            for s in range(m):
+                eps[k] = e
+                starts[k] = s
+                marks[k] = every
+                k += 1
+            continue
+        mark = np.zeros(m, dtype=np.int64)
+        for x in dims:
+            base = e * n_dims + x
+            for p in range(ext_ptr[base], ext_ptr[base + 1]):
+                s = ext_idx[p] - half
+                if s < 0:
+                    s = 0
+                elif s > m - 1:
+                    s = m - 1
+                mark[s] |= 1 << x
+        for s in range(m):
+            if mark[s]:
+                eps[k] = e
+                starts[k] = s
+                marks[k] = mark[s]
+                k += 1
+    return eps[:k], starts[:k], marks[:k]
