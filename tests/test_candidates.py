@@ -308,3 +308,31 @@ def test_subsets_clustered_together_fall_back_when_the_buffer_is_short(rng):
     want = _subset_by_subset(bank, positives, subsets, 8, None, 1e-9, False)
     for gs, ws in zip(got, want, strict=True):
         assert gs[0].starts.tolist() == ws[0].starts.tolist() and len(gs[0]) == 159
+
+
+@pytest.mark.twin
+@pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
+def test_distance_below_a_limit_is_the_distance_or_certainly_beyond(rng, metric):
+    # dist_window_below gives dist_window bit for bit, or inf only where
+    # dist_window exceeds the limit (constant and near-flat windows, lengths
+    # 1-9, limits around the distance and exactly at it)
+    from mtshapelets._kernels.cluster import dist_window, dist_window_below
+
+    euclid = metric == "euclidean"
+    series = [random_series(rng, 70, 3) + 50.0, np.full((30, 3), 2.0), random_series(rng, 12, 3)]
+    bank = SeriesBank(series, 0.3)
+    for dims in ((0,), (1, 2), (0, 1, 2)):
+        d = np.array(dims, dtype=np.int64)
+        for length in (1, 2, 3, 5, 9):
+            mean, inv = bank.stats(length)
+            for _ in range(20):
+                e = int(rng.integers(0, 3))
+                p = int(bank.offsets[e] + rng.integers(0, bank.lengths[e] - length + 1))
+                v = rng.normal(size=len(dims) * length) * rng.choice([0.0, 0.05, 1.0])
+                full = dist_window(bank.data, mean, inv, d, p, length, v, euclid)
+                for limit in (full, full * rng.uniform(0.2, 1.5), 0.0, np.inf):
+                    got = dist_window_below(bank.data, mean, inv, d, p, length, v, euclid, limit)
+                    if got == np.inf:
+                        assert full > limit
+                    else:
+                        assert got == full

@@ -67,6 +67,49 @@ def dist_window(
     return s / cells
 
 
+@njit(**NJIT_REDUCE_FLAGS)
+def dist_window_below(
+    data: np.ndarray,
+    mean: np.ndarray,
+    inv: np.ndarray,
+    dims: np.ndarray,
+    p: int,
+    length: int,
+    v: np.ndarray,
+    euclid: bool,
+    limit: float,
+) -> float:
+    """:func:`dist_window`, or ``inf`` as soon as it is certain to exceed ``limit``.
+
+    The cells are summed as :func:`dist_window` sums them; after each channel
+    the distance the partial sum gives is compared with ``limit``.  The terms
+    are not negative, so the sum only grows: once that distance exceeds
+    ``limit`` the whole one does too, and the rest is not read.
+    """
+    s = 0.0
+    cells = dims.shape[0] * length
+    for xi in range(dims.shape[0]):
+        row = dims[xi]
+        mu = mean[row, p]
+        sc = inv[row, p]
+        t = data[row, p : p + length]
+        c = v[xi * length : (xi + 1) * length]
+        if euclid:
+            for j in range(length):
+                d = (t[j] - mu) * sc - c[j]
+                s += d * d
+            if np.sqrt(s / cells) > limit:
+                return np.inf
+        else:
+            for j in range(length):
+                s += abs((t[j] - mu) * sc - c[j])
+            if s / cells > limit:
+                return np.inf
+    if euclid:
+        return np.sqrt(s / cells)
+    return s / cells
+
+
 @njit(**NJIT_FLAGS)
 def add_window(
     data: np.ndarray,
@@ -179,7 +222,13 @@ def _pool_pass(
             continue
         t = later[q]
         i = outs[t]
-        d = dist_window(data, mean, inv, dims, positions[i], length, centre, euclid)
+        # only whether it is within TIE of the nearest matters: a distance
+        # beyond that is left inf (and home_d keeps its upper bound)
+        d = dist_window_below(
+            data, mean, inv, dims, positions[i], length, centre, euclid, best + TIE
+        )
+        if d == np.inf:
+            continue
         d_pool[t] = d
         best = min(best, d)
         if home[i] == j:
@@ -319,7 +368,9 @@ def _later_rounds(data, mean, inv, dims, positions, length, limits, euclid, a_le
                 h = home[r]
                 if h < 0 or h == j or dcc[h] - home_d[r] > best + TIE + _TRI_SLACK:
                     continue
-                d = dist_window(data, mean, inv, dims, positions[r], length, centre, euclid)
+                d = dist_window_below(
+                    data, mean, inv, dims, positions[r], length, centre, euclid, best + TIE
+                )
                 if d <= best + TIE:
                     extra_i.append(r)
                     extra_d.append(d)
