@@ -235,8 +235,12 @@ def cluster_subsets(
     else:
         ptr, idx = extrema
     union = np.array(every, dtype=np.int64)
-    marked = [
-        _ke.candidate_marks(
+    # only the episodes, absolute starts and marks are kept (the start in the
+    # episode is read back at the end): the union of all classes is held
+    # while the kernel runs
+    eps_l, upos_l, umask_l = [], [], []
+    for pos in positives:
+        eps, starts, marks = _ke.candidate_marks(
             ptr,
             idx,
             bank.n_dims,
@@ -246,13 +250,16 @@ def cluster_subsets(
             int(length),
             extrema is not None,
         )
-        for pos in positives
-    ]
-    sizes = np.array([m[0].shape[0] for m in marked], dtype=np.int64)
-    uptr = np.zeros(len(marked) + 1, dtype=np.int64)
+        eps_l.append(eps)
+        upos_l.append(bank.offsets[eps] + starts)
+        umask_l.append(marks)
+        del eps, starts, marks
+    sizes = np.array([u.shape[0] for u in upos_l], dtype=np.int64)
+    uptr = np.zeros(len(upos_l) + 1, dtype=np.int64)
     uptr[1:] = np.cumsum(sizes)
-    upos = np.concatenate([bank.offsets[e] + s for e, s, _ in marked]).astype(np.int64)
-    umask = np.concatenate([m for _, _, m in marked]).astype(np.int64)
+    upos = np.concatenate(upos_l).astype(np.int64)
+    umask = np.concatenate(umask_l).astype(np.int64)
+    del upos_l, umask_l
     sub_bits = np.array([sum(1 << x for x in dims) for dims in subsets], dtype=np.int64)
     sub_ptr = np.zeros(len(subsets) + 1, dtype=np.int64)
     sub_ptr[1:] = np.cumsum([len(dims) for dims in subsets])
@@ -275,7 +282,11 @@ def cluster_subsets(
         euclid,
     )
     out: list[list[CandidateSet]] = [[] for _ in subsets]
-    for g, (eps, starts, marks) in enumerate(marked):
+    for g in range(len(positives)):
+        pos = upos[uptr[g] : uptr[g + 1]]
+        marks = umask[uptr[g] : uptr[g + 1]]
+        eps = eps_l[g]
+        starts = pos - bank.offsets[eps]
         for s, dims_t in enumerate(subsets):
             dims = np.array(dims_t, dtype=np.int64)
             if not ok[g]:  # more clusters than the buffer holds: one subset at a time
