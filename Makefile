@@ -18,12 +18,13 @@ demo: $(STAMP)
 # Three passes, fastest first: ruff (C901 / PLR0913 limits in pyproject.toml),
 # the suite with every docstring example in src/, then the kernel-versus-twin
 # tests again as plain Python (NUMBA_DISABLE_JIT=1: numba checks no bounds,
-# Python does).
+# Python does). The suite runs on two pytest-xdist workers, a test file per
+# worker (--dist loadfile keeps each file's module fixtures in one process).
 LINT_PATHS := src tests benchmarks scripts
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check $(LINT_PATHS)
-	$(PY) -m pytest -q --doctest-modules src tests
+	$(PY) -m pytest -q -n 2 --dist loadfile --doctest-modules src tests
 	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -p no:cacheprovider -m twin tests
 
 bench: $(STAMP)

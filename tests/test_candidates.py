@@ -103,7 +103,7 @@ def test_clustering_matches_naive_on_tight_clusters_with_duplicates(rng, metric)
         raw = shapes[rng.integers(0, 8, 150)] + rng.normal(0, 0.15, (150, k, length))
         raw[100:110] = raw[20:30]  # duplicates
         cands = np.array([[mts.znorm(ch, 0.3) for ch in c] for c in raw])
-        for d_max in (0.1, 0.35, 0.8):
+        for d_max in (0.0, 0.1, 0.35, 0.8):  # 0: only exact duplicates share a cluster
             assert leader_cluster(cands, d_max, 0.3, metric).tolist() == naive.leader_cluster(
                 list(cands), d_max, 0.3, metric
             )
@@ -260,7 +260,7 @@ def test_subsets_clustered_together_match_one_at_a_time(rng, metric):
         subsets = dimension_subsets(n_dims)
         for length in (1, 2, 5, 9):
             for extrema in (bank_extrema(bank, 3), None):
-                for d_max in (0.05, 0.4, 1.5):
+                for d_max in (0.0, 0.05, 0.4, 1.5):
                     got = cluster_subsets(bank, positives, subsets, length, extrema, d_max, euclid)
                     want = _subset_by_subset(
                         bank, positives, subsets, length, extrema, d_max, euclid
@@ -336,3 +336,15 @@ def test_distance_below_a_limit_is_the_distance_or_certainly_beyond(rng, metric)
                         assert full > limit
                     else:
                         assert got == full
+
+
+@pytest.mark.parametrize("dims", [3, 6])
+def test_d_max_zero_keeps_every_distinct_candidate(dims):
+    # d_max 0 (a legal value): every cluster holds its leader, so a fit runs and
+    # keeps no more candidates than the extrema alone give
+    ds = mts.simulate_wiping(16, seed=1, dims=dims)
+    params = {"sl_max": 20, "n_lengths": 2, "method": "paper", "max_subset_size": 2}
+    zero = mts.ShapeletEventDetector(d_max=0.0, **params).fit(ds.series, ds.labels)
+    extrema = mts.ShapeletEventDetector(pruning="extrema", **params).fit(ds.series, ds.labels)
+    assert 0 < zero.n_candidates_ <= extrema.n_candidates_
+    assert zero.classes_

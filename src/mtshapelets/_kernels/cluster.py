@@ -289,7 +289,9 @@ def _first_round(data, mean, inv, dims, positions, length, d_max, euclid, a_lead
     lf = lead.reshape(-1)
     cnt = 0
     for i in range(positions.shape[0]):
-        a = dist_window(data, mean, inv, dims, positions[i], length, lf, euclid)
+        # the leader is its own member: exactly 0 (a fused multiply-add can
+        # round its distance to itself a hair above 0, which d_max 0 would refuse)
+        a = 0.0 if i == 0 else dist_window(data, mean, inv, dims, positions[i], length, lf, euclid)
         a_lead[i] = a
         if a <= d_max:
             add_window(data, mean, inv, dims, positions[i], length, acc)
@@ -348,8 +350,8 @@ def _later_rounds(data, mean, inv, dims, positions, length, limits, euclid, a_le
             p = positions[i]
             if t == 0:
                 _gather_one(data, mean, inv, dims, p, length, lead2)
-            a = dist_window(data, mean, inv, dims, p, length, lead, euclid)
-            a_lead[i] = a
+            a = 0.0 if t == 0 else dist_window(data, mean, inv, dims, p, length, lead, euclid)
+            a_lead[i] = a  # the leader (t == 0) is its own member, as in round 0
             if a <= d_max:
                 add_window(data, mean, inv, dims, p, length, acc)
                 cnt += 1
@@ -565,6 +567,8 @@ def _subset_first_round(
         for xi in range(k):
             s += prof[i, col[rows[xi]]]
         a = np.sqrt(s / cells) if euclid else s / cells
+        if t == 0:
+            a = 0.0  # the leader is its own member, as in _first_round
         a_lead[t] = a
         if a <= d_max:
             cnt += 1
