@@ -707,3 +707,21 @@ def test_whole_float_indices_are_accepted(tmp_path):
     t, x, y, z = _good_cells(4)
     ds = _load_rows(tmp_path, _row(t, x, y, z, "['a']", "[[1.0, 3]]"))
     assert ds[0].events == {"a": [1, 3]}
+
+
+def test_rows_are_split_one_at_a_time_as_the_whole_text_would_be():
+    from mtshapelets.io.dbcsv import _split_lines
+
+    def whole(text):  # the rows of the text split at once (the former reader)
+        rows = [line.split(";") if line else [] for line in text.split("\n")]
+        if rows and not rows[-1]:
+            rows.pop()
+        return rows
+
+    rng = np.random.default_rng(0)
+    pieces = ["", "a;b", "[1.0, 2.0];x", ";", "c"]
+    for _ in range(300):
+        lines = [pieces[i] for i in rng.integers(0, len(pieces), int(rng.integers(0, 6)))]
+        text = "\n".join(lines) + ("\n" if rng.random() < 0.5 else "")
+        if text:
+            assert list(_split_lines(text)) == whole(text), repr(text)

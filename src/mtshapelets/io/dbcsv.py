@@ -86,28 +86,49 @@ def _large_fields() -> Iterator[None]:
             csv.field_size_limit(old)
 
 
-def _read_rows(path: Path) -> list[list[str]]:
-    """Return the rows of ``path`` split into fields (header included)."""
+def _read_text(path: Path) -> str:
+    """Return the text of ``path`` (UTF-8, a byte-order mark dropped)."""
     data = path.read_bytes()
     try:
-        text = data.decode("utf-8-sig")
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         raise DataError(
             f"{path}: not a UTF-8 text file (byte {exc.start}, line {line}: "
             f"{data[exc.start : exc.start + 1]!r}); db.csv must be UTF-8 text"
         ) from None
+
+
+def _split_lines(text: str) -> Iterator[list[str]]:
+    """Yield the rows of plain text (no quotes, newlines only) split into fields.
+
+    One row at a time: a file of a few hundred long episodes is never held
+    twice more in memory as lines and fields (the peak of a load).
+    """
+    start, end = 0, len(text)
+    if text.endswith("\n"):
+        end -= 1  # the final newline ends the last row; it starts none
+    while start <= end:
+        stop = text.find("\n", start, end)
+        stop = end if stop < 0 else stop
+        line = text[start:stop]
+        yield line.split(";") if line else []  # blank lines become empty rows, as in csv
+        start = stop + 1
+
+
+def _read_rows(path: Path) -> Iterator[list[str]]:
+    """Yield the rows of ``path`` split into fields (header included)."""
+    text = _read_text(path)
+    if not text:
+        return iter(())
     if '"' not in text and "\r" not in text:
         # Nothing quoted and plain newlines: csv would split exactly like this
         # (blank lines become empty rows), at a fraction of the cost.
-        rows = [line.split(";") if line else [] for line in text.split("\n")]
-        if rows and not rows[-1]:
-            rows.pop()  # the final newline
-        return rows
+        return _split_lines(text)
     reader = csv.reader(io.StringIO(text, newline=""), delimiter=";", strict=True)
     with _large_fields():
         try:
-            return list(reader)
+            return iter(list(reader))
         except csv.Error as exc:
             raise DataError(f"{path}: line {reader.line_num}: malformed CSV ({exc})") from None
 
@@ -445,11 +466,10 @@ def load_db_csv(
     """
     path = Path(path)
     rows = _read_rows(path)
-    while rows and not rows[0]:  # leading blank lines
-        rows.pop(0)
-    if not rows:
+    header = next((row for row in rows if row), None)  # leading blank lines skipped
+    if header is None:
         raise DataError(f"{path}: the file is empty; expected the header t;x;y;z;label;time_stamps")
-    header, body = rows[0], rows[1:]
+    body = rows  # the rows after the header, read one at a time
     names, cols = _parse_header(header, path, dim_names)
 
     parsed: list[tuple[np.ndarray, np.ndarray, list[str], dict[str, list[int]], str]] = []
