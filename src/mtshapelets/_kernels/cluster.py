@@ -36,35 +36,9 @@ def dist_one(r: np.ndarray, v: np.ndarray, euclid: bool) -> float:
 
 
 @njit(**NJIT_REDUCE_FLAGS)
-def dist_window(
-    data: np.ndarray,
-    mean: np.ndarray,
-    inv: np.ndarray,
-    dims: np.ndarray,
-    p: int,
-    length: int,
-    v: np.ndarray,
-    euclid: bool,
-) -> float:
+def dist_window(data, mean, inv, dims, p: int, length: int, v, euclid: bool) -> float:
     """:func:`dist_one` of the window at ``p`` (z-normalised as it is read) and flat ``v``."""
-    s = 0.0
-    for xi in range(dims.shape[0]):
-        row = dims[xi]
-        mu = mean[row, p]
-        sc = inv[row, p]
-        t = data[row, p : p + length]
-        c = v[xi * length : (xi + 1) * length]
-        if euclid:
-            for j in range(length):
-                d = (t[j] - mu) * sc - c[j]
-                s += d * d
-        else:
-            for j in range(length):
-                s += abs((t[j] - mu) * sc - c[j])
-    cells = dims.shape[0] * length
-    if euclid:
-        return np.sqrt(s / cells)
-    return s / cells
+    return dist_window_below(data, mean, inv, dims, p, length, v, euclid, np.inf)
 
 
 @njit(**NJIT_REDUCE_FLAGS)
@@ -81,7 +55,7 @@ def dist_window_below(
 ) -> float:
     """:func:`dist_window`, or ``inf`` as soon as it is certain to exceed ``limit``.
 
-    The cells are summed as :func:`dist_window` sums them; after each channel
+    The cells are summed channel by channel, each in index order; after each channel
     the distance the partial sum gives is compared with ``limit``.  The terms
     are not negative, so the sum only grows: once that distance exceeds
     ``limit`` the whole one does too, and the rest is not read.
@@ -119,8 +93,12 @@ def add_window(
     p: int,
     length: int,
     acc: np.ndarray,
+    sign: float = 1.0,
 ) -> None:
-    """``acc += `` the z-normalised window at ``p``, flat (channels end to end).
+    """``acc += sign * `` the z-normalised window at ``p``, flat (channels end to end).
+
+    ``sign`` -1 subtracts the window: ``acc + (-1 * z)`` is ``acc - z``
+    exactly, as ``acc + 1 * z`` is ``acc + z``.
 
     Reads contiguous slices, so the loop vectorises (indexing ``data[row,
     p + j]`` carries numba's negative-index handling, which kept LLVM from
@@ -133,7 +111,7 @@ def add_window(
         t = data[row, p : p + length]
         a = acc[xi * length : (xi + 1) * length]
         for j in range(length):
-            a[j] += (t[j] - mu) * sc
+            a[j] += sign * ((t[j] - mu) * sc)
 
 
 @njit(**NJIT_FLAGS)
@@ -466,19 +444,6 @@ def _chan_dist(t: np.ndarray, mu: float, sc: float, c: np.ndarray, euclid: bool)
 
 
 @njit(**NJIT_FLAGS)
-def _sub_window(data, mean, inv, dims, p, length, acc) -> None:
-    """``acc -= `` the z-normalised window at ``p`` (the mirror of :func:`add_window`)."""
-    for xi in range(dims.shape[0]):
-        row = dims[xi]
-        mu = mean[row, p]
-        sc = inv[row, p]
-        t = data[row, p : p + length]
-        a = acc[xi * length : (xi + 1) * length]
-        for j in range(length):
-            a[j] -= (t[j] - mu) * sc
-
-
-@njit(**NJIT_FLAGS)
 def _bit_rows(bits: int, n_rows: int) -> np.ndarray:
     """Return the rows whose bit is set in ``bits``, ascending."""
     c = 0
@@ -586,27 +551,15 @@ def _subset_first_round(
             acc[xi * length : (xi + 1) * length] += sums[g, c0 : c0 + length]
     for t in range(n):
         if a_lead[t] > d_max:
-            _sub_window(data, mean, inv, rows, upos[idx[t]], length, acc)
+            add_window(data, mean, inv, rows, upos[idx[t]], length, acc, -1.0)
     return idx, a_lead, acc, cnt
 
 
 @njit(**NJIT_FLAGS)
 def cluster_subsets_one(
-    data,
-    mean,
-    inv,
-    upos,
-    umask,
-    sub_bits,
-    sub_ptr,
-    sub_rows,
-    length,
-    d_max,
-    sigma_min,
-    euclid,
-    out,
-    where,
-):
+    data, mean, inv, upos, umask, sub_bits, sub_ptr, sub_rows,
+    length, d_max, sigma_min, euclid, out, where,
+):  # fmt: skip
     """Alg. 6 on the candidate set of every subset of one group (class) of U.
 
     ``upos``/``umask``: U's windows (absolute starts) and mark bits;
@@ -729,8 +682,7 @@ def cluster_subsets(
     ok = np.ones(n_groups, dtype=np.bool_)
     for t in prange(n_groups):
         g = order[t]
-        a = uptr[g]
-        b = uptr[g + 1]
+        a, b = uptr[g], uptr[g + 1]
         if b == a:
             continue
         ok[g] = cluster_subsets_one(

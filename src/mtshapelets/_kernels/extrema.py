@@ -101,58 +101,19 @@ def bank_extrema(
 
 
 @njit(**NJIT_FLAGS)
-def candidate_starts(
-    ext_ptr: np.ndarray,
-    ext_idx: np.ndarray,
-    n_dims: int,
-    positives: np.ndarray,
-    dims: np.ndarray,
-    lengths: np.ndarray,
-    length: int,
-    use_extrema: bool,
-) -> tuple[np.ndarray, np.ndarray]:
+def candidate_starts(ext_ptr, ext_idx, n_dims, positives, dims, lengths, length, use_extrema):
     """Source episode and start of every candidate window of one class (Alg. 5).
 
     With ``use_extrema`` the windows are centred on the extrema of the
     dimensions in ``dims`` (clipped into the series, duplicates removed),
     otherwise every window of every positive episode.  Ordered by episode,
-    then start.
+    then start: the windows of :func:`candidate_marks`, without their marks
+    (the arguments are those of :func:`candidate_marks`).
     """
-    half = length // 2
-    total = 0
-    for e in positives:
-        if lengths[e] >= length:
-            total += lengths[e] - length + 1
-    eps = np.empty(total, dtype=np.int64)
-    starts = np.empty(total, dtype=np.int64)
-    k = 0
-    for e in positives:
-        n = lengths[e]
-        if n < length:
-            continue
-        m = n - length + 1
-        if not use_extrema:
-            for s in range(m):
-                eps[k] = e
-                starts[k] = s
-                k += 1
-            continue
-        mark = np.zeros(m, dtype=np.bool_)
-        for x in dims:
-            base = e * n_dims + x
-            for p in range(ext_ptr[base], ext_ptr[base + 1]):
-                s = ext_idx[p] - half
-                if s < 0:
-                    s = 0
-                elif s > m - 1:
-                    s = m - 1
-                mark[s] = True
-        for s in range(m):
-            if mark[s]:
-                eps[k] = e
-                starts[k] = s
-                k += 1
-    return eps[:k], starts[:k]
+    eps, starts, _ = candidate_marks(
+        ext_ptr, ext_idx, n_dims, positives, dims, lengths, length, use_extrema
+    )
+    return eps, starts
 
 
 @njit(**NJIT_FLAGS)
@@ -172,12 +133,14 @@ def candidate_marks(
     an extremum of dimension ``x`` (one of ``dims``, each below 63) is the
     centre of window ``i`` (every bit of ``dims`` without ``use_extrema``).
     The candidates of a subset ``S`` of ``dims`` are then exactly the windows
-    whose marks meet ``S``, in this order.
+    whose marks meet ``S``, in this order.  A dimension of 63 or more sets
+    bit ``x % 63`` (its windows are still marked, which is all
+    :func:`candidate_starts` reads).
     """
     half = length // 2
     every = 0
     for x in dims:
-        every |= 1 << x
+        every |= 1 << (x % 63)
     total = 0
     for e in positives:
         if lengths[e] >= length:
@@ -207,7 +170,7 @@ def candidate_marks(
                     s = 0
                 elif s > m - 1:
                     s = m - 1
-                mark[s] |= 1 << x
+                mark[s] |= 1 << (x % 63)
         for s in range(m):
             if mark[s]:
                 eps[k] = e
