@@ -25,7 +25,7 @@ LINT_PATHS := src tests benchmarks scripts
 test: $(STAMP)
 	$(VENV)/bin/ruff check $(LINT_PATHS)
 	$(PY) -m pytest -q -n 2 --dist loadfile --doctest-modules src tests
-	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -p no:cacheprovider -m twin tests
+	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -n 2 -p no:cacheprovider -m twin tests
 
 bench: $(STAMP)
 	$(PY) -m benchmarks.run

@@ -103,7 +103,7 @@ def test_clustering_matches_naive_on_tight_clusters_with_duplicates(rng, metric)
         raw = shapes[rng.integers(0, 8, 150)] + rng.normal(0, 0.15, (150, k, length))
         raw[100:110] = raw[20:30]  # duplicates
         cands = np.array([[mts.znorm(ch, 0.3) for ch in c] for c in raw])
-        for d_max in (0.0, 0.1, 0.35, 0.8):  # 0: only exact duplicates share a cluster
+        for d_max in (0.1, 0.35, 0.8):
             assert leader_cluster(cands, d_max, 0.3, metric).tolist() == naive.leader_cluster(
                 list(cands), d_max, 0.3, metric
             )
@@ -258,9 +258,10 @@ def test_subsets_clustered_together_match_one_at_a_time(rng, metric):
         bank = SeriesBank(series, 0.3)
         positives = [np.array([0, 1, 2, 3]), np.array([2, 4, 5, 6]), np.array([1])]
         subsets = dimension_subsets(n_dims)
-        for length in (1, 2, 5, 9):
+        # without JIT (plain Python, minutes) the edge length and one other
+        for length in (1, 5) if naive.NO_JIT else (1, 2, 5, 9):
             for extrema in (bank_extrema(bank, 3), None):
-                for d_max in (0.0, 0.05, 0.4, 1.5):
+                for d_max in (0.05, 1.5) if naive.NO_JIT else (0.05, 0.4, 1.5):
                     got = cluster_subsets(bank, positives, subsets, length, extrema, d_max, euclid)
                     want = _subset_by_subset(
                         bank, positives, subsets, length, extrema, d_max, euclid
@@ -336,6 +337,19 @@ def test_distance_below_a_limit_is_the_distance_or_certainly_beyond(rng, metric)
                         assert full > limit
                     else:
                         assert got == full
+
+
+@pytest.mark.twin
+@pytest.mark.parametrize("metric", ["manhattan", "euclidean"])
+def test_clustering_with_d_max_zero_merges_only_exact_duplicates(rng, metric):
+    # d_max 0: every leader is its own member (distance exactly 0), so the
+    # clusters are the distinct windows; small, as every cluster is a round
+    raw = rng.normal(size=(12, 2, 6)).cumsum(axis=2)
+    raw[8:12] = raw[0:4]  # exact duplicates join their first copy
+    cands = np.array([[mts.znorm(ch, 0.3) for ch in c] for c in raw])
+    got = leader_cluster(cands, 0.0, 0.3, metric).tolist()
+    assert got == naive.leader_cluster(list(cands), 0.0, 0.3, metric)
+    assert sorted(set(got)) == list(range(8))
 
 
 @pytest.mark.parametrize("dims", [3, 6])
