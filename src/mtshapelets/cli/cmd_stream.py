@@ -61,8 +61,6 @@ from typing import IO, Any
 
 import numpy as np
 
-from mtshapelets.cli._common import silence_stdout
-
 HELP = "detect events online: feed a bag or CSV lines on stdin, print events as JSON lines"
 
 #: Samples fed per update when the whole recording is already in memory (a bag).
@@ -398,13 +396,9 @@ def run(args: argparse.Namespace) -> int:
             "events up to the cap since the stream began or last reset (a gap)\n"
         )
     printer = _Printer(sys.stdout, rate)
-    try:
-        if args.bag is not None:
-            _stream_bag(args, det, rate, printer)
-        else:
-            _stream_csv(args, det, rate, printer)
-    except BrokenPipeError:
-        # the reader went away (e.g. `| head`): stop quietly
-        silence_stdout()
-        return 0
+    # a reader that goes away (`| head`) ends the stream quietly in cli.main
+    if args.bag is not None:
+        _stream_bag(args, det, rate, printer)
+    else:
+        _stream_csv(args, det, rate, printer)
     return 0

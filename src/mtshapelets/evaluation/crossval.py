@@ -139,12 +139,16 @@ class CrossValidationResult:
             out["tuned"] = [f.tuned for f in self.folds]
         return out
 
+    @property
+    def split_text(self) -> str:
+        """The split in words: ``"10-fold cross-validation"`` or ``"train fraction 0.9"``."""
+        if "folds" in self.split:
+            return f"{self.split['folds']}-fold cross-validation"
+        return f"train fraction {self.split['train_fraction']:g}"
+
     def describe(self) -> str:
         """One line saying what was run: split, fit time, candidates, parameters."""
-        if "folds" in self.split:
-            what = f"{self.split['folds']}-fold cross-validation"
-        else:
-            what = f"train fraction {self.split['train_fraction']:g}"
+        what = self.split_text
         params = ", ".join(f"{k}={v}" for k, v in self.params.items() if _shown(k, v))
         used = [f.sigma_min for f in self.folds if f.sigma_min is not None]
         sigma = ""

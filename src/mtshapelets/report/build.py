@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._bank import sigma_json
-from mtshapelets._params import PARAMS
+from mtshapelets._params import param
 from mtshapelets.evaluation.table2 import PRUNING_ORDER, TABLE2_PARAMS, Table2Row, table2_rows
 from mtshapelets.evaluation.tables import COMPARED
 from mtshapelets.report.collect import (
@@ -246,24 +246,27 @@ def _run_tables(
 def _run_comparison(
     dataset: Any, config: ReportConfig, cv: Any, progress: _Progress, seconds: dict[str, float]
 ) -> list[tuple[str, Any]]:
-    """Cross-validate the paper's method and the default learner on Table I's folds."""
+    """Cross-validate the paper's method and the default learner on Table I's split.
+
+    The split is read from ``cv`` (``cv.split``), so a Table I passed in
+    is compared on its own folds.
+    """
     from mtshapelets.evaluation import cross_validate
 
     if not config.compare:
         return []
     t0 = time.perf_counter()
     # a result leaves out the method where a model file does: the paper's
-    shown = cv.params.get("method", next(p.absent for p in PARAMS if p.name == "method"))
+    shown = cv.params.get("method", param("method").absent)
     out = []
     for method in COMPARED:
         if method == shown:
             out.append((method, cv))
             continue
         if progress is not None:
-            progress(f"comparison: {config.folds}-fold cross-validation, method={method}")
+            progress(f"comparison: {cv.split_text}, method={method}")
         params = {**config.detector_params, "method": method}
-        split = {"folds": config.folds, "seed": config.seed, "progress": progress}
-        out.append((method, cross_validate(dataset, params, **split)))
+        out.append((method, cross_validate(dataset, params, **cv.split, progress=progress)))
     seconds["comparison"] = time.perf_counter() - t0
     return out
 

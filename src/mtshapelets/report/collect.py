@@ -180,9 +180,7 @@ def file_sha256(path: str | os.PathLike[str]) -> str:
 
 def table1_heading(cv: Any) -> str:
     """Heading of Table I: the split it was made with."""
-    if "folds" in cv.split:
-        return f"Table I: {cv.split['folds']}-fold cross-validation"
-    return f"Table I: train fraction {cv.split['train_fraction']:g}"
+    return f"Table I: {cv.split_text}"
 
 
 def data_sections(
