@@ -164,7 +164,9 @@ class SeriesBank:
     of the per-channel floor; raw values read from :attr:`data` are rescaled.
     """
 
-    def __init__(self, series: Sequence[np.ndarray], sigma_min: SigmaMin) -> None:
+    def __init__(
+        self, series: Sequence[np.ndarray], sigma_min: SigmaMin, max_lengths: int | None = None
+    ) -> None:
         if len(series) == 0:
             raise ValueError("no series given")
         d = series[0].shape[1]
@@ -182,6 +184,8 @@ class SeriesBank:
         self.n_dims = d
         self.sigma_min = floor
         self._stats: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        #: the window statistics of at most this many lengths are held (None: all)
+        self.max_lengths = max_lengths
         self._root: SeriesBank = self
 
     def subset(self, indices: np.ndarray) -> SeriesBank:
@@ -199,6 +203,7 @@ class SeriesBank:
         sub.n_dims = self.n_dims
         sub.sigma_min = self.sigma_min
         sub._stats = {}
+        sub.max_lengths = self.max_lengths
         sub._root = self._root
         return sub
 
@@ -206,11 +211,31 @@ class SeriesBank:
         return int(self.lengths.shape[0])
 
     def stats(self, length: int) -> tuple[np.ndarray, np.ndarray]:
-        """``(mean, inv)`` of every window of ``length`` (cached by the owning bank)."""
+        """``(mean, inv)`` of every window of ``length`` (cached by the owning bank).
+
+        With ``max_lengths`` set, the statistics of the length asked for
+        longest ago are dropped before those of a new length are computed
+        (recomputing gives the same numbers: the cache only saves time).
+
+        Examples
+        --------
+        >>> bank = SeriesBank([np.arange(12.0).reshape(6, 2)], 0.3, max_lengths=1)
+        >>> mean, inv = bank.stats(3)
+        >>> mean.shape, sorted(bank._stats)
+        ((2, 6), [3])
+        >>> _ = bank.stats(4)
+        >>> sorted(bank._stats)
+        [4]
+        """
         if self._root is not self:
             return self._root.stats(length)
         got = self._stats.get(length)
+        if got is not None and self.max_lengths is not None:
+            self._stats[length] = self._stats.pop(length)  # now the last asked for
         if got is None:
+            if self.max_lengths is not None:
+                while self._stats and len(self._stats) >= self.max_lengths:
+                    self._stats.pop(next(iter(self._stats)), None)
             # a single series (detection) is not worth waking the thread pool
             stats = _ks.bank_stats_serial if len(self) == 1 else _ks.bank_stats
             mean, inv, _ = stats(self.data, self.offsets, self.lengths, length, self.sigma_min)

@@ -131,13 +131,14 @@ def fit_caps(
     rule = match_rule(params, rules_)
     euclid = params["metric"] == "euclidean"
     caps = {}
-    for c, shp in found.shapelets.items():
+    # by shapelet length: a bank holding one length's statistics computes each once
+    for c, shp in sorted(found.shapelets.items(), key=lambda kv: kv[1].length):
         counts = (union_counts or {}).get(c, found.counts.get(c))
         if counts is None:
             counts = match_counts(bank, [shp], rule, euclid)[0]
         pos = np.array([c in lab for lab in label_sets])
         caps[c] = max(1, int(counts[pos].max()))
-    return caps
+    return {c: caps[c] for c in found.shapelets}
 
 
 def caps_in_force(det: Any, rules_: Mapping[str, Any]) -> dict[str, int]:

@@ -432,9 +432,11 @@ def search(
     shared = {}
     if use_cluster and params.stamps is None and bank.n_dims <= MAX_SHARED_DIMS:
         shared = _shared_candidates(state, [every[di] for di in chosen], extrema)
-    for k, di in enumerate(chosen):
-        dims_t = every[di]
-        for li, length in enumerate(params.lengths):
+    # length by length: the bank may hold one length's window statistics at a
+    # time (``max_lengths``); the order of the steps does not change the model
+    for li, length in reversed(list(enumerate(params.lengths))):
+        for k, di in enumerate(chosen):
+            dims_t = every[di]
             step += 1
             if shared:
                 sets = _count_step(state, shared.pop((k, li)), length)
@@ -460,8 +462,12 @@ def search(
     counts: dict[str, np.ndarray] = {}
     scores: dict[str, float] = {}
     if params.selection == "count":
+        pools = {c: _pool_with_best(state, c) for c in shapelets}
+        pool_counts = _pool_counts(state, pools) if params.stamps is None else {}
         for c in shapelets:
-            shapelets[c], counts[c], scores[c] = _select_by_count(state, c)
+            shapelets[c], counts[c], scores[c] = _select_by_count(
+                state, c, pools[c], pool_counts.get(c)
+            )
     elif params.selection == "nearest":
         for c in shapelets:
             entries = _pool_with_best(state, c)
@@ -592,19 +598,39 @@ def _count_score(counts: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.where(denom > 0, 2 * tp / np.maximum(denom, 1), 0.0)
 
 
-def _select_by_count(state: SearchState, c: str) -> tuple[Shapelet, np.ndarray, float]:
-    """Pick the near-tie of ``c`` of best :func:`_count_score` (then gain, density, order)."""
-    entries = _pool_with_best(state, c)
+def _groups(entries: list[_Entry]) -> dict[tuple, list[int]]:
+    """Return the indices of ``entries`` by the ``(dims, length)`` of their shapelets."""
     groups: dict[tuple, list[int]] = {}
     for k, e in enumerate(entries):
         groups.setdefault((e.shapelet.dims, e.shapelet.length), []).append(k)
-    counts = np.empty((len(entries), len(state.bank)), dtype=np.int64)
+    return groups
+
+
+def _pool_counts(state: SearchState, pools: dict[str, list[_Entry]]) -> dict[str, np.ndarray]:
+    """Per class, the matches ``(len(pool), N)`` of each near-tie in every training series.
+
+    Length by length over all classes, so a bank that holds one length's
+    window statistics (``max_lengths=1``) computes each length's once.
+    """
     rule, euclid = state.params.match_rule, state.params.euclid
-    stamps = state.params.stamps
-    if stamps is not None:
-        return _select_by_place(state, c, entries, groups)
-    for rows in groups.values():
-        counts[rows] = match_counts(state.bank, [entries[k].shapelet for k in rows], rule, euclid)
+    out = {c: np.empty((len(e), len(state.bank)), dtype=np.int64) for c, e in pools.items()}
+    work = [(key, c, rows) for c, e in pools.items() for key, rows in _groups(e).items()]
+    for _, c, rows in sorted(work, key=lambda w: w[0][1]):
+        shps = [pools[c][k].shapelet for k in rows]
+        out[c][rows] = match_counts(state.bank, shps, rule, euclid)
+    return out
+
+
+def _select_by_count(
+    state: SearchState, c: str, entries: list[_Entry], counts: np.ndarray | None
+) -> tuple[Shapelet, np.ndarray, float]:
+    """Pick the near-tie of ``c`` of best :func:`_count_score` (then gain, density, order).
+
+    ``entries``: the near-ties (:func:`_pool_with_best`), ``counts`` their
+    matches (:func:`_pool_counts`; None with labelled times, which score by place).
+    """
+    if state.params.stamps is not None:
+        return _select_by_place(state, c, entries, _groups(entries))
     score = _count_score(counts, state.y[c])
     order = sorted(
         range(len(entries)),
@@ -786,7 +812,8 @@ def _scout(state: SearchState, plan: list) -> list:
         got.sort(key=lambda t: (-t[0], t[1], t[2]))
         for _, si, row in got[:_SCOUTS]:
             chosen.setdefault(si, []).append((c, row))
-    for si, pairs in sorted(chosen.items()):
+    # last step first: the d0 loop above ended on the last step's length
+    for si, pairs in sorted(chosen.items(), reverse=True):
         # one BMD call per step for the scouts of every class
         _, _, dims_t, sets = plan[si]
         order, _, _, eps, starts = _flatten(sets)

@@ -266,7 +266,7 @@ class ShapeletEventDetector(ParamsMixin):
         params = _rules.search_params(params, self.get_params(), stamps)
         n_tasks = joblib_tasks()
         with numba_threads(self.n_jobs):
-            bank = SeriesBank(data.series, sigma_min)
+            bank = SeriesBank(data.series, sigma_min, max_lengths=1)  # search: length by length
             found = search_tasks(bank, data.label_sets, data.classes, params, n_tasks, progress)
             more, union = _rules.fit_more(self, bank, data, found, params)
             caps = _rules.fit_caps(bank, data.label_sets, found, self.get_params(), stamps, union)
