@@ -57,6 +57,15 @@ TARGET_CV_TUNE_S = 600.0  # issue 12: evaluate --tune under 10 minutes on 2 core
 TARGET_FIT6D_S = 3.0
 TARGET_RSS_MB = 300.0
 
+#: the learners timed with their own defaults beside the paper-parameter fit (issue 12)
+LEARNERS: dict[str, dict[str, Any]] = {"default": {}, "paper": {"method": "paper"}}
+LEARNER_TEXT = {
+    "default": "the default learner with its own defaults (d_max 0.3, w_ext 15)",
+    "paper": 'method="paper" with its defaults (d_max 0.5, w_ext 25)',
+}
+#: issue 12: the default learner <= 2 s, the paper's method no slower than before (0.65 s)
+LEARNER_TARGETS_S = {"default": 2.0, "paper": 0.65}
+
 #: What the paper / its released code took (issue 4 and Table IIb).
 PAPER_FIT = "27.7 s, 1,982 cand.; released code here: 35-60 s, 860 MB"
 PAPER_CV = "released code here: 6.5 min"
@@ -76,8 +85,13 @@ def fit_case(
     min_class_episodes: int = 3,
     repeat_budget_s: float = 10.0,
     max_repeat: int = 3,
+    learners: dict[str, dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
-    """Child target: load, warm up, time the fit (repeated while cheap), report RSS."""
+    """Child target: load, warm up, time the fit (repeated while cheap), report RSS.
+
+    ``learners``: further parameter sets (by name) timed after it in the same
+    process, each warmed up and fitted up to ``max_repeat`` times.
+    """
     from mtshapelets.detector import ShapeletEventDetector
 
     rss_imported = maxrss_mb()
@@ -96,6 +110,15 @@ def fit_case(
             rss_after = maxrss_mb()  # the peak of the first fit (later ones reuse memory)
         if len(times) >= max_repeat or sum(times) + times[-1] > repeat_budget_s:
             break
+    learned = {}
+    for name, extra in (learners or {}).items():
+        warm_up_fit(train, extra)
+        ts: list[float] = []
+        while len(ts) < max_repeat and sum(ts) + (ts[-1] if ts else 0.0) <= repeat_budget_s:
+            t, fitted = _fit_once(train, extra)
+            ts.append(t)
+        learned[name] = {"fit_s": min(ts), "fit_times_s": ts,
+                         "n_candidates": int(fitted.n_candidates_)}
     return {
         "n_train": len(train),
         "fit_s": min(times),
@@ -108,6 +131,7 @@ def fit_case(
         "rss_imported_mb": rss_imported,
         "rss_before_fit_mb": rss_before,
         "rss_peak_mb": rss_after,
+        "learners": learned,
     }
 
 
@@ -229,7 +253,8 @@ def run_fit(
         "benchmarks.bench_fit:fit_case",
         (data.to_dict(), params),
         {"min_class_episodes": mce, "repeat_budget_s": 1.0 if quick else 10.0,
-         "max_repeat": 2 if quick else MAX_REPEAT},
+         "max_repeat": 2 if quick else MAX_REPEAT,
+         "learners": {} if quick else LEARNERS},
         timeout=timeout,
         mem_limit_mb=mem_limit_mb,
         label="fit",
@@ -269,6 +294,14 @@ def run_fit(
         row("fit", "  of which idle interpreter + package", f"{idle_mb:.0f} MB"),
         row("fit", "  fit alone (peak - idle)", f"{peak - idle_mb:.0f} MB"),
     ]
+    for name, got in v.get("learners", {}).items():
+        target = LEARNER_TARGETS_S[name]
+        rows.append(row(
+            "fit", f"one 90 % fit, {LEARNER_TEXT[name]}",
+            f"{fmt_s(got['fit_s'])} (best of {len(got['fit_times_s'])}), "
+            f"{got['n_candidates']:,} candidates",
+            f"<= {target:g} s", ok=check and got["fit_s"] <= target,
+        ))
     return {"figures": figures, "rows": rows}
 
 

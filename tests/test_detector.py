@@ -343,7 +343,7 @@ def test_model_equals_exhaustive_selection_without_gain_pruning(toy, metric, pru
                     bank, np.flatnonzero(y), np.array(dims), length, ex, None, euclid
                 )
                 if pruning == "both":
-                    cs = cluster_sets(bank, [cs], 0.5, euclid)[0]
+                    cs = cluster_sets(bank, [cs], fitted.rules()["d_max"], euclid)[0]
                 vals = cs.values(bank)
                 d = bank.bmd(vals, np.array(dims), euclid)
                 for i in range(len(cs)):

@@ -71,7 +71,32 @@ def test_model_json_params_follow_the_table(fitted):
     det = fitted[0]
     params = det.to_dict()["params"]
     assert list(params) == [p.key for p in PARAMS if p.written(p.default)]
-    assert params == {k: v for k, v in det.get_params().items() if k in params}
+    given = {k: v for k, v in det.get_params().items() if k in params}
+    # a parameter left to the method is written as the method's value
+    assert given["d_max"] is None and params["d_max"] == det.rules()["d_max"] == 0.3
+    assert params == {**given, "d_max": 0.3}
+
+
+def test_a_value_left_to_the_method_loads_as_left_to_it(fitted, tmp_path):
+    """``d_max``/``w_ext``: None is written as the method's value and read back as None."""
+    _, series, labels = fitted
+    for method, d_max, w_ext in [("paper", 0.5, 25), ("default", 0.3, 15)]:
+        det = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, method=method)
+        det.fit(series, labels)
+        data = det.to_dict()["params"]
+        assert (data["d_max"], data["w_ext"]) == (d_max, w_ext)
+        assert det.rules()["d_max"] == d_max and det.rules()["w_ext"] == w_ext
+        p = tmp_path / f"{method}.json"
+        det.save(p)
+        back = mts.ShapeletEventDetector.load(p)
+        assert back.get_params() == det.get_params()
+        assert (back.d_max, back.w_ext) == (None, None)
+    # a value other than the method's stays as given
+    other = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, d_max=0.5, w_ext="0.2s")
+    other.fit(series, labels, rate=25.0)
+    other.save(tmp_path / "other.json")
+    back = mts.ShapeletEventDetector.load(tmp_path / "other.json")
+    assert (back.d_max, back.w_ext) == (0.5, "0.2s")
 
 
 def test_a_paper_model_is_the_model_from_before_the_learner(fitted, tmp_path):
@@ -231,6 +256,7 @@ def test_saved_params_are_byte_identical(fitted, tmp_path):
     det.save(p)
     text = p.read_text()
     before = {k: v for k, v in det.get_params().items() if param(k).written(v)}
+    before["d_max"] = 0.3  # left to the method: written as the method's value
     want = json.dumps({"params": before}, indent=1)[2:-2].strip()
     assert want in text
 

@@ -641,11 +641,13 @@ PARAMS: tuple[Param, ...] = (
     ),
     Param(
         "d_max",
-        FloatRange(0.0),
-        0.5,
-        "clustering threshold of the candidate pruning (Alg. 6, BMD units)",
+        Optional(FloatRange(0.0)),
+        None,
+        "clustering threshold of the candidate pruning (Alg. 6, BMD units); the method's "
+        "unless given: paper 0.5, default 0.3",
         "--d-max",
         "D",
+        default_text="default: the method's",
     ),
     Param(
         "sigma_min",
@@ -660,12 +662,13 @@ PARAMS: tuple[Param, ...] = (
     ),
     Param(
         "w_ext",
-        Samples(1),
-        25,
+        Optional(Samples(1)),
+        None,
         "window (samples, or seconds like 1s, on each side) of the relative extrema that "
-        "place candidates (Alg. 5)",
+        "place candidates (Alg. 5); the method's unless given: paper 25, default 15 samples",
         "--w-ext",
         "W",
+        default_text="default: the method's",
     ),
     Param(
         "pruning",
@@ -829,8 +832,8 @@ def param(name: str) -> Param:
 
     Examples
     --------
-    >>> param("d_max").default
-    0.5
+    >>> param("n_lengths").default
+    3
     """
     for p in PARAMS:
         if p.name == name:

@@ -43,14 +43,34 @@ __all__ = [
 
 #: the learners: their selection, detection rule and count cap
 METHODS: Mapping[str, Mapping[str, Any]] = {
-    "paper": {"selection": "gain", "detection": "minima", "count_cap": False, "max_shapelets": 1},
+    "paper": {
+        "selection": "gain",
+        "detection": "minima",
+        "count_cap": False,
+        "max_shapelets": 1,
+        "d_max": 0.5,
+        "w_ext": 25,
+    },
     # measured rule by rule (docs/decisions/learner-rules.md): only the count cap
     # never fell below the paper; the count selection and the excursion rule cost
     # recall on some seeds, so they are off (and stay available as overrides)
     # further shapelets per class (max_shapelets > 1) traded precision for recall on
     # the hard scenario and cost fit time: off (docs/decisions/disjunction.md)
-    "default": {"selection": "gain", "detection": "minima", "count_cap": True, "max_shapelets": 1},
+    # less aggressive pruning won on both scenarios over seeds 0-4
+    # (docs/decisions/default-pruning.md)
+    "default": {
+        "selection": "gain",
+        "detection": "minima",
+        "count_cap": True,
+        "max_shapelets": 1,
+        "d_max": 0.3,
+        "w_ext": 15,
+    },
 }
+
+#: parameters whose ``None`` means "the method's value" and which the model
+#: JSON's ``params`` always holds, written as the value the fit used
+METHOD_VALUED = ("d_max", "w_ext")
 
 
 def rules(params: Mapping[str, Any]) -> dict[str, Any]:
@@ -58,8 +78,12 @@ def rules(params: Mapping[str, Any]) -> dict[str, Any]:
 
     Examples
     --------
-    >>> rules({"method": "paper", "selection": None, "detection": None, "count_cap": None})
-    {'selection': 'gain', 'detection': 'minima', 'count_cap': False, 'max_shapelets': 1}
+    >>> r = rules({"method": "paper", "selection": None, "detection": None, "count_cap": None})
+    >>> r["selection"], r["count_cap"], r["max_shapelets"], r["d_max"], r["w_ext"]
+    ('gain', False, 1, 0.5, 25)
+    >>> r = rules({"method": "default", "w_ext": "1s"})
+    >>> r["d_max"], r["w_ext"]
+    (0.3, '1s')
     >>> rules({"method": "paper", "detection": "excursion"})["detection"]
     'excursion'
     """

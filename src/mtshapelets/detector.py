@@ -50,16 +50,16 @@ class ShapeletEventDetector(ParamsMixin):
         the data's rate, rounded).
     n_lengths : int, default 3
         ``N_max``: lengths ``floor(sl_max * i / n_lengths)``, ``i = 1..n_lengths``.
-    d_max : float, default 0.5
-        Cluster radius of Alg. 6 (BMD units).
+    d_max : float or None, default None
+        Cluster radius of Alg. 6 (BMD units); None: the method's (paper 0.5, default 0.3).
     sigma_min : float, sequence of float, "per-channel" or None, default None
         Smallest std divided out by the z-normalisation (Eq. 2).  ``None``: the
         largest window std (shortest length) in the training episodes without
         labels.  A sequence: one floor ``s_d`` per channel, ``(x - mean) /
         max(std, s_d)`` (N and N·m).  ``"per-channel"``: per channel, the median
         over those episodes of each one's largest window std.
-    w_ext : int or str, default 25
-        Order (samples on each side, or seconds ``"1s"``) of the extrema of Alg. 5.
+    w_ext : int, str or None, default None
+        Order of Alg. 5's extrema (samples each side, or ``"1s"``); None: the method's (25, 15).
     pruning : {"both", "extrema", "cluster", "none"}, default "both"
         Which candidate pruning steps run.
     metric : {"manhattan", "euclidean"}, default "manhattan"
@@ -153,9 +153,9 @@ class ShapeletEventDetector(ParamsMixin):
         *,
         sl_max: int = 50,
         n_lengths: int = 3,
-        d_max: float = 0.5,
+        d_max: float | None = None,
         sigma_min: float | Sequence[float] | str | None = None,
-        w_ext: int = 25,
+        w_ext: int | str | None = None,
         pruning: str = "both",
         metric: str = "manhattan",
         minima_window: float = 0.5,
@@ -202,7 +202,7 @@ class ShapeletEventDetector(ParamsMixin):
         validate_params(self.get_params())
 
     def rules(self) -> dict[str, Any]:
-        """Return the selection, detection, count cap and shapelets per class in force.
+        """Return the rules in force: selection, detection, count cap, shapelets, d_max, w_ext.
 
         >>> ShapeletEventDetector(method="paper", count_cap=True).rules()["count_cap"]
         True
@@ -253,10 +253,11 @@ class ShapeletEventDetector(ParamsMixin):
         sl_max = to_samples("sl_max", self.sl_max, data.rate)
         lengths = fit_lengths(sl_max, self.n_lengths, data.series)
         sigma_min = resolve_sigma_min(self.sigma_min, data.series, data.label_sets, lengths[0])
+        pruned = self.rules()  # d_max and w_ext: the method's unless given
         params = SearchParams(
             lengths=lengths,
-            d_max=float(self.d_max),
-            w_ext=to_samples("w_ext", self.w_ext, data.rate),
+            d_max=float(pruned["d_max"]),
+            w_ext=to_samples("w_ext", pruned["w_ext"], data.rate),
             pruning=self.pruning,
             euclid=self.metric == "euclidean",
             dens_neg=self.tie_density == "negative",

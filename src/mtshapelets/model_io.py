@@ -43,7 +43,7 @@ from mtshapelets._atomic import atomic_open
 from mtshapelets._bank import SigmaMin, sigma_json
 from mtshapelets._config import MODEL_SCHEMA_VERSION
 from mtshapelets._params import PARAMS, TuneGrid, tune_points
-from mtshapelets._rules import rules
+from mtshapelets._rules import METHOD_VALUED, METHODS, rules
 from mtshapelets._tuning import tuning_to_dict
 from mtshapelets.errors import ModelError
 from mtshapelets.shapelet import Shapelet
@@ -62,6 +62,25 @@ def _param_out(value: Any) -> Any:
     if isinstance(value, tuple | list | np.ndarray):
         return [float(v) for v in value]
     return value
+
+
+def _params_out(det: Any) -> dict[str, Any]:
+    """Return the model JSON's ``params``: every parameter the table writes.
+
+    A :data:`~mtshapelets._rules.METHOD_VALUED` parameter left to the method
+    (None) is written as the method's value, so a paper model reads as it
+    always did; :func:`_read_params` turns the method's value back into None.
+    """
+    given = det.get_params()
+    method_values = rules(given)
+    out = {}
+    for p in PARAMS:
+        value = getattr(det, p.name)
+        if value is None and p.name in METHOD_VALUED:
+            value = method_values[p.name]
+        if p.written(value):
+            out[p.key] = _param_out(value)
+    return out
 
 
 def _shapelet_out(s: Shapelet) -> dict[str, Any]:
@@ -93,11 +112,7 @@ def model_to_dict(det: Any) -> dict[str, Any]:
         "format": FORMAT,
         "schema_version": MODEL_SCHEMA_VERSION,
         "library_version": __version__,
-        "params": {
-            p.key: _param_out(getattr(det, p.name))
-            for p in PARAMS
-            if p.written(getattr(det, p.name))
-        },
+        "params": _params_out(det),
         "sigma_min": sigma_json(det.sigma_min_),
         "n_dims": int(det.n_dims_),
         "rate": det.rate_,
@@ -173,7 +188,16 @@ def _read_params(data: dict, where: str) -> dict[str, Any]:
     for p in PARAMS:
         if p.key not in params and p.legacy is not None:
             out[p.name] = p.legacy  # written before the parameter existed
+    method = METHODS.get(out.get("method", "default"), {})
+    for name in METHOD_VALUED:
+        if name in out and name in method and _same(out[name], method[name]):
+            out[name] = None  # the method's value (see _params_out)
     return out
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Return whether two parameter values are equal and of one type (``25`` is not ``25.0``)."""
+    return type(a) is type(b) and a == b
 
 
 def _read_dims(spec: dict, n_dims: int, w: str) -> tuple[int, ...]:

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from mtshapelets._rules import METHOD_VALUED, METHODS
 from mtshapelets.evaluation.crossval import CrossValidationResult, FoldResult, _run_fold, _shown
 from mtshapelets.evaluation.metrics import check_event_times
 from mtshapelets.evaluation.splits import kfold_indices
@@ -89,6 +90,8 @@ def canonical_name(name: str) -> str:
 
 def _convert(name: str, text: str) -> Any:
     default = _detector_defaults()[name]
+    if default is None and name in METHOD_VALUED:
+        default = METHODS["paper"][name]  # left to the method by default: its value's type
     t = text.strip()
     if name in ("sl_max", "w_ext") and t.endswith("s"):  # a length in seconds
         from mtshapelets._params import param

@@ -344,7 +344,7 @@ def cross_validate(
     >>> cv = cross_validate(ds, {"sl_max": 12, "n_lengths": 1, "w_ext": 5}, folds=2)
     >>> len(cv.fit_seconds), cv.split, cv.classes["bump"].recall
     (2, {'folds': 2, 'seed': 0}, 1.0)
-    >>> cv.classes["bump"].delta_time_s <= 2 / ds.rate  # within 2 samples
+    >>> cv.classes["bump"].delta_time_s <= 3 / ds.rate  # within 3 samples
     True
     >>> print(cv.table(caption=False).splitlines()[0])
     label    number   prec  recall  Δ time [s]
