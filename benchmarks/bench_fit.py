@@ -60,8 +60,8 @@ TARGET_RSS_MB = 300.0
 #: the learners timed with their own defaults beside the paper-parameter fit (issue 12)
 LEARNERS: dict[str, dict[str, Any]] = {"default": {}, "paper": {"method": "paper"}}
 LEARNER_TEXT = {
-    "default": "the default learner with its own defaults (d_max 0.3, w_ext 15)",
-    "paper": 'method="paper" with its defaults (d_max 0.5, w_ext 25)',
+    "default": "the default learner with its own defaults (d_max 0.3)",
+    "paper": 'method="paper" with its own defaults (d_max 0.5)',
 }
 #: issue 12: the default learner <= 2 s, the paper's method no slower than before (0.65 s)
 LEARNER_TARGETS_S = {"default": 2.0, "paper": 0.65}

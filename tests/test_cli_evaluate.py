@@ -232,10 +232,10 @@ def test_help_defaults_match_the_detector():
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command").choices["evaluate"]
     helps = {a.dest: a.help for a in sub._actions}
-    for name in ("sl_max", "n_lengths", "pruning", "metric", "minima_window"):
+    for name in ("sl_max", "n_lengths", "w_ext", "pruning", "metric", "minima_window"):
         assert f"(default {sig[name].default})" in helps[name], name
-    for name in ("d_max", "w_ext"):  # left to the method
-        assert sig[name].default is None and "(default: the method's)" in helps[name], name
+    # left to the method
+    assert sig["d_max"].default is None and "(default: the method's)" in helps["d_max"]
     assert set(learning_params(sub.parse_args(["x"]))) == set()
     assert {"sigma_min", "minima_window", "n_jobs"} <= set(sig)
 

@@ -181,7 +181,6 @@ def test_count_cap_from_training_limits_detection():
         "count_cap": True,
         "max_shapelets": METHODS["default"]["max_shapelets"],
         "d_max": METHODS["default"]["d_max"],
-        "w_ext": 4,
     }
     assert det.count_caps_ == {"bump": 1}
     test = rng.normal(0, 0.05, size=(200, 1))
@@ -276,10 +275,9 @@ def test_method_rules_and_overrides():
         "count_cap": False,
         "max_shapelets": 1,
         "d_max": 0.5,
-        "w_ext": 25,
     }
     default = ShapeletEventDetector().rules()
-    assert (default["d_max"], default["w_ext"]) == (0.3, 15)
+    assert default["d_max"] == 0.3
     det = ShapeletEventDetector(method="paper", detection="excursion")
     assert det.rules()["detection"] == "excursion"
 
@@ -344,7 +342,6 @@ def test_model_keeps_the_rules_it_was_fitted_with():
         "count_cap": True,
         "max_shapelets": 1,
         "d_max": 0.3,
-        "w_ext": 4,
     }
     # the same file read by a library whose method stands for other rules:
     # the stored rules become overrides and the model detects as it did
@@ -361,7 +358,7 @@ def test_model_keeps_the_rules_it_was_fitted_with():
     # a default-learner file from before d_max was the method's: 0.5 written, not in rules
     before = json.loads(json.dumps(data))
     before["params"]["d_max"] = 0.5
-    del before["rules"]["d_max"], before["rules"]["w_ext"]
+    del before["rules"]["d_max"]
     old = model_from_dict(before, ShapeletEventDetector)
     assert old.d_max == 0.5 and old.rules()["d_max"] == 0.5
     assert data["params"]["d_max"] == 0.3 and back.d_max is None  # the method's, read back as such

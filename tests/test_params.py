@@ -78,25 +78,21 @@ def test_model_json_params_follow_the_table(fitted):
 
 
 def test_a_value_left_to_the_method_loads_as_left_to_it(fitted, tmp_path):
-    """``d_max``/``w_ext``: None is written as the method's value and read back as None."""
+    """``d_max``: None is written as the method's value and read back as None."""
     _, series, labels = fitted
-    for method, d_max, w_ext in [("paper", 0.5, 25), ("default", 0.3, 15)]:
-        det = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, method=method)
+    for method, d_max in [("paper", 0.5), ("default", 0.3)]:
+        det = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5, method=method)
         det.fit(series, labels)
-        data = det.to_dict()["params"]
-        assert (data["d_max"], data["w_ext"]) == (d_max, w_ext)
-        assert det.rules()["d_max"] == d_max and det.rules()["w_ext"] == w_ext
+        assert det.to_dict()["params"]["d_max"] == det.rules()["d_max"] == d_max
         p = tmp_path / f"{method}.json"
         det.save(p)
         back = mts.ShapeletEventDetector.load(p)
-        assert back.get_params() == det.get_params()
-        assert (back.d_max, back.w_ext) == (None, None)
+        assert back.get_params() == det.get_params() and back.d_max is None
     # a value other than the method's stays as given
-    other = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, d_max=0.5, w_ext="0.2s")
-    other.fit(series, labels, rate=25.0)
+    other = mts.ShapeletEventDetector(sl_max=12, n_lengths=1, w_ext=5, d_max=0.5)
+    other.fit(series, labels)
     other.save(tmp_path / "other.json")
-    back = mts.ShapeletEventDetector.load(tmp_path / "other.json")
-    assert (back.d_max, back.w_ext) == (0.5, "0.2s")
+    assert mts.ShapeletEventDetector.load(tmp_path / "other.json").d_max == 0.5
 
 
 def test_a_paper_model_is_the_model_from_before_the_learner(fitted, tmp_path):

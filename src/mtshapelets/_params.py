@@ -662,13 +662,12 @@ PARAMS: tuple[Param, ...] = (
     ),
     Param(
         "w_ext",
-        Optional(Samples(1)),
-        None,
+        Samples(1),
+        25,
         "window (samples, or seconds like 1s, on each side) of the relative extrema that "
-        "place candidates (Alg. 5); the method's unless given: paper 25, default 15 samples",
+        "place candidates (Alg. 5)",
         "--w-ext",
         "W",
-        default_text="default: the method's",
     ),
     Param(
         "pruning",

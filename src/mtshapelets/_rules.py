@@ -49,7 +49,6 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "count_cap": False,
         "max_shapelets": 1,
         "d_max": 0.5,
-        "w_ext": 25,
     },
     # measured rule by rule (docs/decisions/learner-rules.md): only the count cap
     # never fell below the paper; the count selection and the excursion rule cost
@@ -64,13 +63,12 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "count_cap": True,
         "max_shapelets": 1,
         "d_max": 0.3,
-        "w_ext": 15,
     },
 }
 
 #: parameters whose ``None`` means "the method's value" and which the model
 #: JSON's ``params`` always holds, written as the value the fit used
-METHOD_VALUED = ("d_max", "w_ext")
+METHOD_VALUED = ("d_max",)
 
 
 def rules(params: Mapping[str, Any]) -> dict[str, Any]:
@@ -79,11 +77,10 @@ def rules(params: Mapping[str, Any]) -> dict[str, Any]:
     Examples
     --------
     >>> r = rules({"method": "paper", "selection": None, "detection": None, "count_cap": None})
-    >>> r["selection"], r["count_cap"], r["max_shapelets"], r["d_max"], r["w_ext"]
-    ('gain', False, 1, 0.5, 25)
-    >>> r = rules({"method": "default", "w_ext": "1s"})
-    >>> r["d_max"], r["w_ext"]
-    (0.3, '1s')
+    >>> r["selection"], r["count_cap"], r["max_shapelets"], r["d_max"]
+    ('gain', False, 1, 0.5)
+    >>> rules({"method": "default"})["d_max"], rules({"method": "default", "d_max": 0.5})["d_max"]
+    (0.3, 0.5)
     >>> rules({"method": "paper", "detection": "excursion"})["detection"]
     'excursion'
     """

@@ -58,8 +58,8 @@ class ShapeletEventDetector(ParamsMixin):
         labels.  A sequence: one floor ``s_d`` per channel, ``(x - mean) /
         max(std, s_d)`` (N and N·m).  ``"per-channel"``: per channel, the median
         over those episodes of each one's largest window std.
-    w_ext : int, str or None, default None
-        Order of Alg. 5's extrema (samples each side, or ``"1s"``); None: the method's (25, 15).
+    w_ext : int or str, default 25
+        Order (samples on each side, or seconds ``"1s"``) of the extrema of Alg. 5.
     pruning : {"both", "extrema", "cluster", "none"}, default "both"
         Which candidate pruning steps run.
     metric : {"manhattan", "euclidean"}, default "manhattan"
@@ -155,7 +155,7 @@ class ShapeletEventDetector(ParamsMixin):
         n_lengths: int = 3,
         d_max: float | None = None,
         sigma_min: float | Sequence[float] | str | None = None,
-        w_ext: int | str | None = None,
+        w_ext: int = 25,
         pruning: str = "both",
         metric: str = "manhattan",
         minima_window: float = 0.5,
@@ -202,7 +202,7 @@ class ShapeletEventDetector(ParamsMixin):
         validate_params(self.get_params())
 
     def rules(self) -> dict[str, Any]:
-        """Return the rules in force: selection, detection, count cap, shapelets, d_max, w_ext.
+        """Return the rules in force: selection, detection, count cap, shapelets, d_max.
 
         >>> ShapeletEventDetector(method="paper", count_cap=True).rules()["count_cap"]
         True
@@ -253,11 +253,10 @@ class ShapeletEventDetector(ParamsMixin):
         sl_max = to_samples("sl_max", self.sl_max, data.rate)
         lengths = fit_lengths(sl_max, self.n_lengths, data.series)
         sigma_min = resolve_sigma_min(self.sigma_min, data.series, data.label_sets, lengths[0])
-        pruned = self.rules()  # d_max and w_ext: the method's unless given
         params = SearchParams(
             lengths=lengths,
-            d_max=float(pruned["d_max"]),
-            w_ext=to_samples("w_ext", pruned["w_ext"], data.rate),
+            d_max=float(self.rules()["d_max"]),  # the method's unless given
+            w_ext=to_samples("w_ext", self.w_ext, data.rate),
             pruning=self.pruning,
             euclid=self.metric == "euclidean",
             dens_neg=self.tie_density == "negative",
