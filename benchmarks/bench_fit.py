@@ -110,15 +110,7 @@ def fit_case(
             rss_after = maxrss_mb()  # the peak of the first fit (later ones reuse memory)
         if len(times) >= max_repeat or sum(times) + times[-1] > repeat_budget_s:
             break
-    learned = {}
-    for name, extra in (learners or {}).items():
-        warm_up_fit(train, extra)
-        ts: list[float] = []
-        while len(ts) < max_repeat and sum(ts) + (ts[-1] if ts else 0.0) <= repeat_budget_s:
-            t, fitted = _fit_once(train, extra)
-            ts.append(t)
-        learned[name] = {"fit_s": min(ts), "fit_times_s": ts,
-                         "n_candidates": int(fitted.n_candidates_)}
+    learned = _time_learners(train, learners or {}, max_repeat, repeat_budget_s)
     return {
         "n_train": len(train),
         "fit_s": min(times),
@@ -133,6 +125,38 @@ def fit_case(
         "rss_peak_mb": rss_after,
         "learners": learned,
     }
+
+
+def _time_learners(
+    train: Any, learners: dict[str, dict[str, Any]], max_repeat: int, budget_s: float
+) -> dict[str, dict[str, Any]]:
+    """Warm up and time each parameter set of ``learners`` on ``train`` (best of a few)."""
+    learned = {}
+    for name, params in learners.items():
+        warm_up_fit(train, params)
+        ts: list[float] = []
+        while len(ts) < max_repeat and sum(ts) + (ts[-1] if ts else 0.0) <= budget_s:
+            t, fitted = _fit_once(train, params)
+            ts.append(t)
+        learned[name] = {"fit_s": min(ts), "fit_times_s": ts,
+                         "n_candidates": int(fitted.n_candidates_)}
+    return learned
+
+
+def _learner_rows(name_prefix: str, learned: dict[str, Any], check: bool | None) -> list:
+    """One benchmark row per timed learner (:data:`LEARNERS`)."""
+    rows = []
+    for name, got in learned.items():
+        target = LEARNER_TARGETS_S.get(name) if name_prefix == "fit" else None
+        rows.append(row(
+            name_prefix, f"{'one 90 % fit, ' if name_prefix == 'fit' else '  '}"
+            f"{LEARNER_TEXT[name]}",
+            f"{fmt_s(got['fit_s'])} (best of {len(got['fit_times_s'])}), "
+            f"{got['n_candidates']:,} candidates",
+            "" if target is None else f"<= {target:g} s",
+            ok=None if target is None else check and got["fit_s"] <= target,
+        ))
+    return rows
 
 
 def _fit_once(train: Any, params: dict[str, Any]) -> tuple[float, Any]:
@@ -151,8 +175,12 @@ def fit6d_case(
     min_class_episodes: int = 3,
     repeat_budget_s: float = 30.0,
     max_repeat: int = 5,
+    learners: dict[str, dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
-    """Child target: the 3-D and the 6-D 90 % fit in one process, interleaved."""
+    """Child target: the 3-D and the 6-D 90 % fit in one process, interleaved.
+
+    ``learners``: parameter sets timed on the 6-D data afterwards (best of 3).
+    """
     rss_imported = maxrss_mb()
     train6, _ = _split(DataRef(**data6).load(), 0.9, 0, min_class_episodes)
     warm6 = warm_up_fit(train6, params)
@@ -166,6 +194,7 @@ def fit6d_case(
     while len(times6) < max_repeat and sum(times3) + sum(times6) + t3 + t6 <= repeat_budget_s:
         times6.append(_fit_once(train6, params)[0])
         times3.append(_fit_once(train3, params)[0])
+    learned = _time_learners(train6, learners or {}, 3, repeat_budget_s)
     return {
         "n_train": [len(train3), len(train6)],
         "n_dims": [train3.series[0].shape[1], train6.series[0].shape[1]],
@@ -179,6 +208,7 @@ def fit6d_case(
         "rss_imported_mb": rss_imported,
         "rss_peak_mb": rss6,
         "rss_peak_both_mb": rss_both,
+        "learners6": learned,
     }
 
 
@@ -294,14 +324,7 @@ def run_fit(
         row("fit", "  of which idle interpreter + package", f"{idle_mb:.0f} MB"),
         row("fit", "  fit alone (peak - idle)", f"{peak - idle_mb:.0f} MB"),
     ]
-    for name, got in v.get("learners", {}).items():
-        target = LEARNER_TARGETS_S[name]
-        rows.append(row(
-            "fit", f"one 90 % fit, {LEARNER_TEXT[name]}",
-            f"{fmt_s(got['fit_s'])} (best of {len(got['fit_times_s'])}), "
-            f"{got['n_candidates']:,} candidates",
-            f"<= {target:g} s", ok=check and got["fit_s"] <= target,
-        ))
+    rows += _learner_rows("fit", v.get("learners", {}), check)
     return {"figures": figures, "rows": rows}
 
 
@@ -324,7 +347,8 @@ def run_fit6d(
         "benchmarks.bench_fit:fit6d_case",
         (data.to_dict(), data6.to_dict(), params),
         {"min_class_episodes": mce, "repeat_budget_s": 2.0 if quick else 30.0,
-         "max_repeat": 2 if quick else MAX_REPEAT},
+         "max_repeat": 2 if quick else MAX_REPEAT,
+         "learners": {} if quick else {"default": LEARNERS["default"]}},
         timeout=timeout,
         mem_limit_mb=mem_limit_mb,
         label="fit6d",
@@ -358,6 +382,9 @@ def run_fit6d(
             ok=check and v["rss_peak_mb"] <= TARGET_RSS_MB),
         row("fit6d", "  with the 3-D data and fit added", f"{v['rss_peak_both_mb']:.0f} MB"),
     ]
+    if v.get("learners6"):
+        rows.append(row("fit6d", "the 6-D fit with a learner's own defaults:", ""))
+        rows += _learner_rows("fit6d", v["learners6"], check)
     return {"figures": figures, "rows": rows}
 
 
