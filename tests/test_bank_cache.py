@@ -76,7 +76,7 @@ def test_search_on_a_one_length_bank_finds_the_same_model(data, params, monkeypa
     # the search goes length by length: each length's statistics are computed
     # a few times (once per phase), not once per (dimension subset, length) step
     n_steps = 7 * len(params.lengths)
-    assert len(asked) <= 5 * len(params.lengths) < n_steps + 3 * len(params.lengths)
+    assert len(asked) <= 5 * len(params.lengths) < n_steps
     assert set(asked) == set(params.lengths)
 
 
