@@ -104,20 +104,26 @@ def pool_distances(bank: SeriesBank, shapelets: Sequence[Shapelet], euclid: bool
     """BMD ``(len(shapelets), N)`` of each shapelet to every series of ``bank``.
 
     The shapelets' values are the z-normalised candidates the search scored,
-    so these are the distances their thresholds were trained on.
+    so these are the distances their thresholds were trained on.  Computed
+    length by length (a bank may hold one length's window statistics).
     """
     out = np.empty((len(shapelets), len(bank)))
     groups: dict[tuple, list[int]] = {}
     for k, s in enumerate(shapelets):
         groups.setdefault((s.dims, s.length), []).append(k)
-    for (dims, _), rows in groups.items():
+    for (dims, _), rows in sorted(groups.items(), key=lambda kv: kv[0][1]):
         q = np.ascontiguousarray(np.stack([shapelets[k].values.T for k in rows]))
         out[rows] = bank.bmd(q, np.array(dims, dtype=np.int64), euclid)
     return out
 
 
 def select_nearest(
-    bank: SeriesBank, y: Mapping[str, np.ndarray], c: str, entries: Sequence[Any], euclid: bool
+    bank: SeriesBank,
+    y: Mapping[str, np.ndarray],
+    c: str,
+    entries: Sequence[Any],
+    euclid: bool,
+    dist: np.ndarray | None = None,
 ) -> Shapelet:
     """Pick the near-tie of ``c`` that best separates ``c`` from its nearest other class.
 
@@ -125,11 +131,16 @@ def select_nearest(
     the gain-best first-ranked by ``(-ig, dens, rank)``.  The chosen
     shapelet's provenance records ``selection``, ``nearest_class``, the
     gain-best candidate's ``nearest_rate`` of matches in it, the chosen
-    one's ``pair_gain`` and ``near_ties``.
+    one's ``pair_gain`` and ``near_ties``.  ``dist``: the
+    :func:`pool_distances` of the entries' shapelets, in the order of
+    ``entries``, when already computed.
     """
     order = sorted(range(len(entries)), key=lambda k: _gain_key(entries[k]))
     shapelets = [entries[k].shapelet for k in order]
-    dist = pool_distances(bank, shapelets, euclid)
+    if dist is None:
+        dist = pool_distances(bank, shapelets, euclid)
+    else:
+        dist = dist[order]
     deltas = np.array([s.delta for s in shapelets])
     near, rate = nearest_class(dist[0] < deltas[0], y, c)
     pick, gain = 0, None

@@ -469,9 +469,15 @@ def search(
                 state, c, pools[c], pool_counts.get(c)
             )
     elif params.selection == "nearest":
+        pools = {c: _pool_with_best(state, c) for c in shapelets}
+        # every class's near-ties in one call: length by length
+        flat = [e.shapelet for c in shapelets for e in pools[c]]
+        dist = _discrimination.pool_distances(bank, flat, params.euclid)
+        start = 0
         for c in shapelets:
-            entries = _pool_with_best(state, c)
-            shapelets[c] = _discrimination.select_nearest(bank, y, c, entries, params.euclid)
+            rows = dist[start : start + len(pools[c])]
+            start += len(pools[c])
+            shapelets[c] = _discrimination.select_nearest(bank, y, c, pools[c], params.euclid, rows)
     return SearchResult(
         shapelets=shapelets,
         missing=tuple(c for c in classes if c not in best),
