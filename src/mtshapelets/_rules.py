@@ -41,7 +41,7 @@ __all__ = [
     "transform",
 ]
 
-#: the learners: their selection, detection rule and count cap
+#: the learners: their selection, detection rule, count cap, shapelets per class, d_max
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
         "selection": "gain",
@@ -66,8 +66,8 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
     },
 }
 
-#: parameters whose ``None`` means "the method's value" and which the model
-#: JSON's ``params`` always holds, written as the value the fit used
+#: parameters whose ``None`` means "the method's value"; the model JSON's
+#: ``params`` holds the method's value for them (never null)
 METHOD_VALUED = ("d_max",)
 
 
