@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._bank import SeriesBank
-from mtshapelets.shapelet import Shapelet
+from mtshapelets.shapelet import Shapelet, by_shape
 from mtshapelets.threshold import information_gain
 
 __all__ = ["PAIR_WEIGHT", "nearest_class", "pair_gain", "pool_distances", "select_nearest"]
@@ -108,10 +108,7 @@ def pool_distances(bank: SeriesBank, shapelets: Sequence[Shapelet], euclid: bool
     length by length (a bank may hold one length's window statistics).
     """
     out = np.empty((len(shapelets), len(bank)))
-    groups: dict[tuple, list[int]] = {}
-    for k, s in enumerate(shapelets):
-        groups.setdefault((s.dims, s.length), []).append(k)
-    for (dims, _), rows in sorted(groups.items(), key=lambda kv: kv[0][1]):
+    for (dims, _), rows in by_shape(shapelets).items():
         q = np.ascontiguousarray(np.stack([shapelets[k].values.T for k in rows]))
         out[rows] = bank.bmd(q, np.array(dims, dtype=np.int64), euclid)
     return out

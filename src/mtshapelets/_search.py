@@ -40,7 +40,7 @@ from mtshapelets.candidates import (
 )
 from mtshapelets.detection import merge_gap, minima_order
 from mtshapelets.errors import DataError
-from mtshapelets.shapelet import Shapelet
+from mtshapelets.shapelet import Shapelet, by_shape
 
 __all__ = [
     "PER_CHANNEL",
@@ -458,26 +458,9 @@ def search(
             if progress is not None:
                 progress(f"scored {k + 1}/{len(plan)}: dims {dims_t} length {params.lengths[li]}")
     best = state.best
-    shapelets = {c: best[c].shapelet for c in classes if c in best}
-    counts: dict[str, np.ndarray] = {}
-    scores: dict[str, float] = {}
-    if params.selection == "count":
-        pools = {c: _pool_with_best(state, c) for c in shapelets}
-        pool_counts = _pool_counts(state, pools) if params.stamps is None else {}
-        for c in shapelets:
-            shapelets[c], counts[c], scores[c] = _select_by_count(
-                state, c, pools[c], pool_counts.get(c)
-            )
-    elif params.selection == "nearest":
-        pools = {c: _pool_with_best(state, c) for c in shapelets}
-        # every class's near-ties in one call: length by length
-        flat = [e.shapelet for c in shapelets for e in pools[c]]
-        dist = _discrimination.pool_distances(bank, flat, params.euclid)
-        start = 0
-        for c in shapelets:
-            rows = dist[start : start + len(pools[c])]
-            start += len(pools[c])
-            shapelets[c] = _discrimination.select_nearest(bank, y, c, pools[c], params.euclid, rows)
+    shapelets, counts, scores = _select_pooled(
+        state, {c: best[c].shapelet for c in classes if c in best}
+    )
     return SearchResult(
         shapelets=shapelets,
         missing=tuple(c for c in classes if c not in best),
@@ -604,27 +587,51 @@ def _count_score(counts: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.where(denom > 0, 2 * tp / np.maximum(denom, 1), 0.0)
 
 
-def _groups(entries: list[_Entry]) -> dict[tuple, list[int]]:
-    """Return the indices of ``entries`` by the ``(dims, length)`` of their shapelets."""
-    groups: dict[tuple, list[int]] = {}
-    for k, e in enumerate(entries):
-        groups.setdefault((e.shapelet.dims, e.shapelet.length), []).append(k)
-    return groups
+def _select_pooled(state: SearchState, shapelets: dict[str, Shapelet]) -> tuple[dict, dict, dict]:
+    """Return ``(shapelets, counts, scores)`` after the selection among near-ties, if any.
+
+    ``shapelets``: the gain-best of every class.  With ``selection="count"``
+    or ``"nearest"`` (:data:`POOLED`) every class's near-ties are scored in
+    one call, length by length; ``counts`` and ``scores`` are the count
+    selection's (empty otherwise).
+    """
+    params, shapelets = state.params, dict(shapelets)
+    counts: dict[str, np.ndarray] = {}
+    scores: dict[str, float] = {}
+    if params.selection not in POOLED:
+        return shapelets, counts, scores
+    pools = {c: _pool_with_best(state, c) for c in shapelets}
+    flat = [e.shapelet for entries in pools.values() for e in entries]
+    if params.selection == "count":
+        per = {} if params.stamps is not None else _per_class(pools, _pool_counts(state, flat))
+        for c in shapelets:
+            shapelets[c], counts[c], scores[c] = _select_by_count(state, c, pools[c], per.get(c))
+    else:
+        per = _per_class(pools, _discrimination.pool_distances(state.bank, flat, params.euclid))
+        for c in shapelets:
+            shapelets[c] = _discrimination.select_nearest(
+                state.bank, state.y, c, pools[c], params.euclid, per[c]
+            )
+    return shapelets, counts, scores
 
 
-def _pool_counts(state: SearchState, pools: dict[str, list[_Entry]]) -> dict[str, np.ndarray]:
-    """Per class, the matches ``(len(pool), N)`` of each near-tie in every training series.
+def _pool_counts(state: SearchState, shapelets: list[Shapelet]) -> np.ndarray:
+    """Return the matches ``(len(shapelets), N)`` of each near-tie in every training series.
 
-    Length by length over all classes, so a bank that holds one length's
-    window statistics (``max_lengths=1``) computes each length's once.
+    Length by length (:func:`~mtshapelets.shapelet.by_shape`), so a bank
+    that holds one length's window statistics computes each length's once.
     """
     rule, euclid = state.params.match_rule, state.params.euclid
-    out = {c: np.empty((len(e), len(state.bank)), dtype=np.int64) for c, e in pools.items()}
-    work = [(key, c, rows) for c, e in pools.items() for key, rows in _groups(e).items()]
-    for _, c, rows in sorted(work, key=lambda w: w[0][1]):
-        shps = [pools[c][k].shapelet for k in rows]
-        out[c][rows] = match_counts(state.bank, shps, rule, euclid)
+    out = np.empty((len(shapelets), len(state.bank)), dtype=np.int64)
+    for rows in by_shape(shapelets).values():
+        out[rows] = match_counts(state.bank, [shapelets[k] for k in rows], rule, euclid)
     return out
+
+
+def _per_class(pools: dict[str, list[_Entry]], rows: np.ndarray) -> dict[str, np.ndarray]:
+    """Split ``rows`` of every class's near-ties laid end to end (in ``pools``' order) by class."""
+    ends = np.cumsum([len(entries) for entries in pools.values()])
+    return dict(zip(pools, np.split(rows, ends[:-1]), strict=True))
 
 
 def _select_by_count(
@@ -636,7 +643,7 @@ def _select_by_count(
     matches (:func:`_pool_counts`; None with labelled times, which score by place).
     """
     if state.params.stamps is not None:
-        return _select_by_place(state, c, entries, _groups(entries))
+        return _select_by_place(state, c, entries, by_shape([e.shapelet for e in entries]))
     score = _count_score(counts, state.y[c])
     order = sorted(
         range(len(entries)),

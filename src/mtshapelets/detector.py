@@ -255,7 +255,7 @@ class ShapeletEventDetector(ParamsMixin):
         sigma_min = resolve_sigma_min(self.sigma_min, data.series, data.label_sets, lengths[0])
         params = SearchParams(
             lengths=lengths,
-            d_max=float(self.rules()["d_max"]),  # the method's unless given
+            d_max=float(_rules.rules(self.get_params())["d_max"]),  # the method's unless given
             w_ext=to_samples("w_ext", self.w_ext, data.rate),
             pruning=self.pruning,
             euclid=self.metric == "euclidean",

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-__all__ = ["Event", "Shapelet"]
+__all__ = ["Event", "Shapelet", "by_shape"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,6 +80,24 @@ class Shapelet:
         )
 
     __hash__ = None  # type: ignore[assignment]
+
+
+def by_shape(shapelets: Sequence[Shapelet]) -> dict[tuple[tuple[int, ...], int], list[int]]:
+    """Return the indices of ``shapelets`` by ``(dims, length)``, the shortest length first.
+
+    Shapelets of one group share one kernel call; going length by length lets
+    a bank that holds one length's window statistics compute each once.
+
+    Examples
+    --------
+    >>> s = [Shapelet("a", np.zeros((n, 1)), (0,), 1.0, 0.5, 0.1) for n in (5, 3, 5)]
+    >>> by_shape(s)
+    {((0,), 3): [1], ((0,), 5): [0, 2]}
+    """
+    groups: dict[tuple[tuple[int, ...], int], list[int]] = {}
+    for k, s in enumerate(shapelets):
+        groups.setdefault((s.dims, s.length), []).append(k)
+    return dict(sorted(groups.items(), key=lambda kv: kv[0][1]))
 
 
 @dataclass(frozen=True)
