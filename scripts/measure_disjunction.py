@@ -22,12 +22,12 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from _jsonl import read_rows, timed_row
 
 from mtshapelets import ShapeletEventDetector
 from mtshapelets.evaluation.metrics import EvaluationResult, _score
@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--table", type=Path, default=None, help="print the tables of this file")
     args = ap.parse_args(argv)
     if args.table is not None:
-        rows = [json.loads(line) for line in args.table.read_text().splitlines() if line]
+        rows = read_rows(args.table)
         print(table(rows))
         for sc, sup in dict.fromkeys((r["scenario"], r["supervision"]) for r in rows):
             print(f"\nper class, {sc}, {sup}, mean over seeds:\n")
@@ -164,11 +164,7 @@ def main(argv: list[str] | None = None) -> int:
     for seed in args.seeds:
         for sc in args.scenario:
             for sup in args.supervision:
-                t0 = time.perf_counter()
-                row = measure(sc, seed, sup, args.max, args.folds)
-                row["seconds"] = time.perf_counter() - t0
-                with args.out.open("a") as fh:
-                    fh.write(json.dumps(row) + "\n")
+                row = timed_row(args.out, measure, sc, seed, sup, args.max, args.folds)
                 print(f"{sc} {sup} seed {seed}: {row['seconds']:.0f} s", file=sys.stderr)
     return 0
 

@@ -33,13 +33,13 @@ variants joined), so a run of new fits only can be tabled beside old rows.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
+from _jsonl import read_rows, timed_row
 
 from mtshapelets import ShapeletEventDetector
 from mtshapelets._bank import SeriesBank
@@ -249,9 +249,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
     if args.table is not None:
-        rows = merge_rows(
-            [json.loads(line) for f in args.table for line in f.read_text().splitlines() if line]
-        )
+        rows = merge_rows(read_rows(*args.table))
         keys = tuple(NAMES)
         if args.rows is not None:
             keys = tuple(args.rows)
@@ -263,14 +261,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     for seed in args.seeds:
         for sc in args.scenario:
-            t0 = time.perf_counter()
-            row = measure(
-                sc, seed, args.episodes, args.folds, {"n_jobs": args.n_jobs}, tuple(args.fits)
-            )
-            row["seconds"] = time.perf_counter() - t0
-            with args.out.open("a") as fh:
-                fh.write(json.dumps(row) + "\n")
-            print(f"{sc} seed {seed}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+            fits = tuple(args.fits)
+            extra = {"n_jobs": args.n_jobs}
+            row = timed_row(args.out, measure, sc, seed, args.episodes, args.folds, extra, fits)
+            print(f"{sc} seed {seed}: {row['seconds']:.0f} s", file=sys.stderr)
     return 0
 
 

@@ -20,10 +20,10 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
+from _jsonl import append_row
 
 from mtshapelets.evaluation import cross_validate
 from mtshapelets.simulation import simulate_wiping
@@ -74,8 +74,7 @@ def main() -> None:
             ds = simulate_wiping(args.episodes, seed=seed, scenario=scenario, dims=args.dims)
             for estimate in args.estimates:
                 row = measure(ds, scenario, seed, args.dims, estimate, args.folds)
-                with open(args.out, "a", encoding="utf-8") as fh:
-                    fh.write(json.dumps(row) + "\n")
+                append_row(args.out, row)
                 print(
                     f"{scenario} d{args.dims} seed {seed} {estimate:12s} "
                     f"P {row['precision']:.3f} R {row['recall']:.3f} "

@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from _jsonl import append_row, read_rows
 
 from mtshapelets import _supervision
 from mtshapelets.evaluation import cross_validate
@@ -67,7 +67,7 @@ def _run(scenario: str, seed: int, supervision: str) -> dict:
 
 
 def _table(path: Path) -> str:
-    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    rows = read_rows(path)
     out = [
         "| scenario | seed | supervision | precision | recall | worst class | fit s |",
         "|---|---|---|---|---|---|---|",
@@ -106,8 +106,7 @@ def main(argv: list[str] | None = None) -> int:
         for seed in args.seeds:
             for sup in args.supervision:
                 row = _run(scenario, seed, sup)
-                with args.out.open("a") as fh:
-                    fh.write(json.dumps(row) + "\n")
+                append_row(args.out, row)
                 print(
                     f"{scenario} seed {seed} {sup}: P {row['precision']:.3f} "
                     f"R {row['recall']:.3f} worst {row['worst_class']:.2f} "
