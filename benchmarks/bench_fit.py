@@ -143,14 +143,22 @@ def _time_learners(
     return learned
 
 
-def _learner_rows(name_prefix: str, learned: dict[str, Any], check: bool | None) -> list:
-    """One benchmark row per timed learner (:data:`LEARNERS`)."""
+def _learner_rows(
+    bench: str,
+    learned: dict[str, Any],
+    check: bool | None,
+    lead: str,
+    targets: dict[str, float] | None = None,
+) -> list:
+    """One row of ``bench`` per timed learner (:data:`LEARNERS`), ``lead`` before its name.
+
+    ``targets``: seconds per learner, checked (none: the rows only inform).
+    """
     rows = []
     for name, got in learned.items():
-        target = LEARNER_TARGETS_S.get(name) if name_prefix == "fit" else None
+        target = (targets or {}).get(name)
         rows.append(row(
-            name_prefix, f"{'one 90 % fit, ' if name_prefix == 'fit' else '  '}"
-            f"{LEARNER_TEXT[name]}",
+            bench, f"{lead}{LEARNER_TEXT[name]}",
             f"{fmt_s(got['fit_s'])} (best of {len(got['fit_times_s'])}), "
             f"{got['n_candidates']:,} candidates",
             "" if target is None else f"<= {target:g} s",
@@ -324,7 +332,7 @@ def run_fit(
         row("fit", "  of which idle interpreter + package", f"{idle_mb:.0f} MB"),
         row("fit", "  fit alone (peak - idle)", f"{peak - idle_mb:.0f} MB"),
     ]
-    rows += _learner_rows("fit", v.get("learners", {}), check)
+    rows += _learner_rows("fit", v.get("learners", {}), check, "one 90 % fit, ", LEARNER_TARGETS_S)
     return {"figures": figures, "rows": rows}
 
 
@@ -384,7 +392,7 @@ def run_fit6d(
     ]
     if v.get("learners6"):
         rows.append(row("fit6d", "the 6-D fit with a learner's own defaults:", ""))
-        rows += _learner_rows("fit6d", v["learners6"], check)
+        rows += _learner_rows("fit6d", v["learners6"], check, "  ")
     return {"figures": figures, "rows": rows}
 
 

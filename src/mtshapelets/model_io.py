@@ -188,9 +188,9 @@ def _read_params(data: dict, where: str) -> dict[str, Any]:
     for p in PARAMS:
         if p.key not in params and p.legacy is not None:
             out[p.name] = p.legacy  # written before the parameter existed
-    method = METHODS.get(out.get("method", "default"), {})
+    method = METHODS[out["method"]]  # checked above; a file without it is the paper's (legacy)
     for name in METHOD_VALUED:
-        if name in out and name in method and _same(out[name], method[name]):
+        if name in out and _same(out[name], method[name]):
             out[name] = None  # the method's value (see _params_out)
     return out
 
