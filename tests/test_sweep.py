@@ -40,6 +40,9 @@ def without_timings(doc):
         ("sigma_min=none,0.4", "sigma_min", [None, 0.4]),
         ("pruning=both,cluster", "pruning", ["both", "cluster"]),
         (" w_ext = 10 , 25 ", "w_ext", [10, 25]),
+        ("max_shapelets=1,2", "max_shapelets", [1, 2]),
+        ("count_cap=on,off", "count_cap", [True, False]),
+        ("selection=gain,count", "selection", ["gain", "count"]),
     ],
 )
 def test_parse_param(text, name, values):
@@ -56,6 +59,10 @@ def test_parse_param(text, name, values):
         ("d_max=abc", "expected a number"),
         ("d_max=inf", "finite"),
         ("d_max=0.5,0.5", "duplicate"),
+        ("max_shapelets=0", "max_shapelets: expected a positive integer"),
+        ("count_cap=yes", "count_cap: expected on or off"),
+        ("selection=best", "selection: expected one of gain, count, nearest"),
+        ("count_cap=on,on", "duplicate"),
     ],
 )
 def test_parse_param_refuses_with_a_clear_message(text, message):

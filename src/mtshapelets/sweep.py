@@ -93,10 +93,15 @@ def _convert(name: str, text: str) -> Any:
     if default is None and name in METHOD_VALUED:
         default = METHODS["paper"][name]  # left to the method by default: its value's type
     t = text.strip()
-    if name in ("sl_max", "w_ext") and t.endswith("s"):  # a length in seconds
+    if (name in ("sl_max", "w_ext") and t.endswith("s")) or (
+        default is None and name != "sigma_min"
+    ):  # a length in seconds, or a value whose default (None) has no type: the domain's
         from mtshapelets._params import param
 
-        return param(name).domain.parse(t)
+        try:
+            return param(name).domain.parse(t)
+        except ValueError as exc:
+            raise ValueError(f"{name}: {exc}") from None
     if name == "sigma_min":
         if t.lower() in ("none", "auto", "estimate"):
             return None
@@ -131,7 +136,9 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
     Values take the type of the parameter's default (``sl_max`` int,
     ``d_max`` float, ``pruning`` str, ...); ``sigma_min`` also takes ``none``
     (estimate it) and ``per-channel`` (one robust estimate per channel; a
-    per-channel list cannot be swept).  Duplicates are refused.
+    per-channel list cannot be swept).  A parameter whose default is None
+    (``max_shapelets``, ``count_cap``, ``selection``, ...) is parsed as its
+    command-line option is (``count_cap=on,off``).  Duplicates are refused.
 
     Examples
     --------
@@ -141,6 +148,8 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
     ('sigma_min', [None, 0.4])
     >>> parse_param("w_ext=15,1s")
     ('w_ext', [15, '1s'])
+    >>> parse_param("max_shapelets=1,2"), parse_param("count_cap=on,off")
+    (('max_shapelets', [1, 2]), ('count_cap', [True, False]))
     """
     name, sep, values = text.partition("=")
     if not sep or not name.strip() or not values.strip():
