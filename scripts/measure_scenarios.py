@@ -119,12 +119,12 @@ def _summary(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _per_class(rows: list[dict], scenario: str) -> str:
-    sel = [r for r in rows if r["scenario"] == scenario]
+def _per_class(rows: list[dict], scenario: str, params: str) -> str:
+    sel = [r for r in rows if r["scenario"] == scenario and r.get("params") == params]
     if not sel:
         return ""
     labels = sorted(sel[0]["classes"])
-    lines = [f"per class, {scenario}, mean over {len(sel)} seeds:", "",
+    lines = [f"per class, {scenario}, {params}, mean over {len(sel)} seeds:", "",
              "| class | precision | recall |", "|---|---|---|"]  # fmt: skip
     for lab in labels:
         p = [r["classes"][lab]["precision"] for r in sel if lab in r["classes"]]
@@ -174,7 +174,8 @@ def main(argv: list[str] | None = None) -> int:
                         json.dump(rows, fh, indent=1)
     sys.stdout.write(_summary(rows) + "\n")
     for sc in args.scenario:
-        sys.stdout.write("\n" + _per_class(rows, sc) + "\n")
+        for label in dict.fromkeys(r["params"] for r in rows if r["scenario"] == sc):
+            sys.stdout.write("\n" + _per_class(rows, sc, label) + "\n")
     return 0
 
 
