@@ -26,15 +26,11 @@ from pathlib import Path
 
 import numpy as np
 from _jsonl import read_rows, timed_row
-from measure_scenarios import param_set
+from measure_scenarios import _label, param_set
 
 from mtshapelets import ShapeletEventDetector
 from mtshapelets.evaluation import evaluate_detector
 from mtshapelets.simulation import SCENARIOS, simulate_wiping
-
-
-def _label(params: dict) -> str:
-    return ",".join(f"{k}={v}" for k, v in params.items())
 
 
 def measure(scenario: str, seed: int, params: dict) -> dict:
