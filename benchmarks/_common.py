@@ -341,8 +341,12 @@ def run_isolated(
             if rss_now is not None:
                 seen_rss = max(seen_rss, rss_now)
             if not proc.is_alive() and not parent.poll(0):
-                result = Isolated("crashed", wall_s=now - t0, peak_rss_mb=seen_rss or math.nan,
-                                  error=f"exit code {proc.exitcode}")
+                result = Isolated(
+                    "crashed",
+                    wall_s=now - t0,
+                    peak_rss_mb=seen_rss or math.nan,
+                    error=f"exit code {proc.exitcode}",
+                )
                 break
             if timeout is not None and now - t0 > timeout:
                 result = Isolated("timeout", wall_s=now - t0, peak_rss_mb=seen_rss or math.nan)

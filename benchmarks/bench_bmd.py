@@ -110,9 +110,7 @@ def _interleaved(fns: dict[str, Any], repeat: int) -> tuple[dict[str, Timing], d
             t0 = time.perf_counter()
             values[k] = fn()
             times[k].append(time.perf_counter() - t0)
-    return {
-        k: Timing(min(v), float(np.median(v)), tuple(v)) for k, v in times.items()
-    }, values
+    return {k: Timing(min(v), float(np.median(v)), tuple(v)) for k, v in times.items()}, values
 
 
 def run(quick: bool = False, **_: Any) -> dict[str, Any]:
@@ -126,8 +124,10 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     shapelets, series = make_inputs(cfg["n_candidates"], cfg["n_series"], length, dims)
     n_windows = int(sum(max(s.shape[0] - length + 1, 0) for s in series))
     cells = shapelets.shape[0] * n_windows * length * len(dims)
-    log(f"bmd: {shapelets.shape[0]} candidates x {len(series)} series ({n_windows} windows), "
-        f"l={length}, dims={dims}: {cells / 1e9:.2f} G cells per call")
+    log(
+        f"bmd: {shapelets.shape[0]} candidates x {len(series)} series ({n_windows} windows), "
+        f"l={length}, dims={dims}: {cells / 1e9:.2f} G cells per call"
+    )
 
     def fast() -> np.ndarray:
         return bmd_matrix(shapelets, series, dims=dims, sigma_min=SIGMA_MIN, metric="manhattan")
@@ -198,19 +198,40 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
     }
     size = f"{shapelets.shape[0]} x {len(series)}, l={length}, {len(dims)} dims"
     rows = [
-        row(NAME, f"cdist reference ({size})",
-            f"{fmt_s(timings['reference'].best)} ({figures['reference_gcells_s']:.2f} Gcells/s)"),
-        row(NAME, f"bmd_matrix (default: {default} threads)",
-            f"{fmt_s(timings['fast'].best)} ({figures['fast_gcells_s']:.2f} Gcells/s)"),
-        row(NAME, "speed-up vs reference (same run)", f"{ratio:.1f}x",
-            f">= {TARGET_RATIO:g}x", ok=None if quick else ratio >= TARGET_RATIO),
+        row(
+            NAME,
+            f"cdist reference ({size})",
+            f"{fmt_s(timings['reference'].best)} ({figures['reference_gcells_s']:.2f} Gcells/s)",
+        ),
+        row(
+            NAME,
+            f"bmd_matrix (default: {default} threads)",
+            f"{fmt_s(timings['fast'].best)} ({figures['fast_gcells_s']:.2f} Gcells/s)",
+        ),
+        row(
+            NAME,
+            "speed-up vs reference (same run)",
+            f"{ratio:.1f}x",
+            f">= {TARGET_RATIO:g}x",
+            ok=None if quick else ratio >= TARGET_RATIO,
+        ),
         row(NAME, "speed-up, bmd_matrix on 1 thread", f"{ratio_1:.1f}x"),
-        row(NAME, "max |fast - reference|", f"{diff:.1e}", f"<= {TARGET_MAX_DIFF:g}",
-            ok=diff <= TARGET_MAX_DIFF),
+        row(
+            NAME,
+            "max |fast - reference|",
+            f"{diff:.1e}",
+            f"<= {TARGET_MAX_DIFF:g}",
+            ok=diff <= TARGET_MAX_DIFF,
+        ),
         row(NAME, "max |1 thread - N threads|", f"{thread_diff:.1e}", "0", ok=thread_diff == 0),
     ]
     for n, t in scaling.items():
-        rows.append(row(NAME, f"scaling: bmd_matrix, {n} thread{'s' if n > 1 else ''}",
-                        f"{fmt_s(t.best)} ({cells / t.best / 1e9:.2f} Gcells/s, "
-                        f"x{scaling[1].best / t.best:.2f})"))
+        rows.append(
+            row(
+                NAME,
+                f"scaling: bmd_matrix, {n} thread{'s' if n > 1 else ''}",
+                f"{fmt_s(t.best)} ({cells / t.best / 1e9:.2f} Gcells/s, "
+                f"x{scaling[1].best / t.best:.2f})",
+            )
+        )
     return {"figures": figures, "rows": rows}

@@ -138,8 +138,11 @@ def _time_learners(
         while len(ts) < max_repeat and sum(ts) + (ts[-1] if ts else 0.0) <= budget_s:
             t, fitted = _fit_once(train, params)
             ts.append(t)
-        learned[name] = {"fit_s": min(ts), "fit_times_s": ts,
-                         "n_candidates": int(fitted.n_candidates_)}
+        learned[name] = {
+            "fit_s": min(ts),
+            "fit_times_s": ts,
+            "n_candidates": int(fitted.n_candidates_),
+        }
     return learned
 
 
@@ -157,13 +160,16 @@ def _learner_rows(
     rows = []
     for name, got in learned.items():
         target = (targets or {}).get(name)
-        rows.append(row(
-            bench, f"{lead}{LEARNER_TEXT[name]}",
-            f"{fmt_s(got['fit_s'])} (best of {len(got['fit_times_s'])}), "
-            f"{got['n_candidates']:,} candidates",
-            "" if target is None else f"<= {target:g} s",
-            ok=None if target is None else check and got["fit_s"] <= target,
-        ))
+        rows.append(
+            row(
+                bench,
+                f"{lead}{LEARNER_TEXT[name]}",
+                f"{fmt_s(got['fit_s'])} (best of {len(got['fit_times_s'])}), "
+                f"{got['n_candidates']:,} candidates",
+                "" if target is None else f"<= {target:g} s",
+                ok=None if target is None else check and got["fit_s"] <= target,
+            )
+        )
     return rows
 
 
@@ -285,14 +291,20 @@ def run_fit(
     params = learning_params(quick)
     mce = 3 if data.source == "simulated" else 1
     idle = run_isolated("benchmarks._common:idle_baseline", timeout=120, label="fit: idle")
-    log(f"fit: one {'quick ' if quick else ''}90 % fit in a fresh process "
-        f"(limit {timeout:.0f} s)" if timeout else "fit: one 90 % fit in a fresh process")
+    log(
+        f"fit: one {'quick ' if quick else ''}90 % fit in a fresh process (limit {timeout:.0f} s)"
+        if timeout
+        else "fit: one 90 % fit in a fresh process"
+    )
     res = run_isolated(
         "benchmarks.bench_fit:fit_case",
         (data.to_dict(), params),
-        {"min_class_episodes": mce, "repeat_budget_s": 1.0 if quick else 10.0,
-         "max_repeat": 2 if quick else MAX_REPEAT,
-         "learners": {} if quick else LEARNERS},
+        {
+            "min_class_episodes": mce,
+            "repeat_budget_s": 1.0 if quick else 10.0,
+            "max_repeat": 2 if quick else MAX_REPEAT,
+            "learners": {} if quick else LEARNERS,
+        },
         timeout=timeout,
         mem_limit_mb=mem_limit_mb,
         label="fit",
@@ -308,27 +320,50 @@ def run_fit(
     }
     if not res.ok:
         figures["error"] = res.error or res.describe()
-        return {"figures": figures, "rows": [
-            row("fit", f"one 90 % fit, both prunings{tag}", res.describe(),
-                f"<= {TARGET_FIT_S:g} s", status=res.status, paper=PAPER_FIT)
-        ]}
+        return {
+            "figures": figures,
+            "rows": [
+                row(
+                    "fit",
+                    f"one 90 % fit, both prunings{tag}",
+                    res.describe(),
+                    f"<= {TARGET_FIT_S:g} s",
+                    status=res.status,
+                    paper=PAPER_FIT,
+                )
+            ],
+        }
     v = res.value
     figures.update(v)
     peak = v["rss_peak_mb"]
     figures["rss_fit_minus_idle_mb"] = peak - idle_mb
     check = None if quick else True
     rows = [
-        row("fit", f"one 90 % fit ({v['n_train']} episodes), both prunings{tag}",
+        row(
+            "fit",
+            f"one 90 % fit ({v['n_train']} episodes), both prunings{tag}",
             f"{fmt_s(v['fit_s'])} (best of {len(v['fit_times_s'])})",
-            f"<= {TARGET_FIT_S:g} s", ok=check and v["fit_s"] <= TARGET_FIT_S, paper=PAPER_FIT),
+            f"<= {TARGET_FIT_S:g} s",
+            ok=check and v["fit_s"] <= TARGET_FIT_S,
+            paper=PAPER_FIT,
+        ),
         row("fit", "  each timed fit", " / ".join(fmt_s(t) for t in v["fit_times_s"])),
-        row("fit", "candidates reaching Alg. 2",
+        row(
+            "fit",
+            "candidates reaching Alg. 2",
             f"{v['n_candidates']:,} of {v['n_windows']:,} windows "
-            f"({100 * v['n_candidates'] / max(v['n_windows'], 1):.3g} %)", paper="1,982 (.0342 %)"),
+            f"({100 * v['n_candidates'] / max(v['n_windows'], 1):.3g} %)",
+            paper="1,982 (.0342 %)",
+        ),
         row("fit", "JIT warm-up (small fit, same parameters)", fmt_s(v["warmup_s"])),
-        row("fit", "peak RSS of the fitting process", f"{peak:.0f} MB",
-            f"<= {TARGET_RSS_MB:g} MB", ok=check and peak <= TARGET_RSS_MB,
-            paper="released code: 860 MB"),
+        row(
+            "fit",
+            "peak RSS of the fitting process",
+            f"{peak:.0f} MB",
+            f"<= {TARGET_RSS_MB:g} MB",
+            ok=check and peak <= TARGET_RSS_MB,
+            paper="released code: 860 MB",
+        ),
         row("fit", "  of which idle interpreter + package", f"{idle_mb:.0f} MB"),
         row("fit", "  fit alone (peak - idle)", f"{peak - idle_mb:.0f} MB"),
     ]
@@ -354,40 +389,68 @@ def run_fit6d(
     res = run_isolated(
         "benchmarks.bench_fit:fit6d_case",
         (data.to_dict(), data6.to_dict(), params),
-        {"min_class_episodes": mce, "repeat_budget_s": 2.0 if quick else 30.0,
-         "max_repeat": 2 if quick else MAX_REPEAT,
-         "learners": {} if quick else {"default": LEARNERS["default"]}},
+        {
+            "min_class_episodes": mce,
+            "repeat_budget_s": 2.0 if quick else 30.0,
+            "max_repeat": 2 if quick else MAX_REPEAT,
+            "learners": {} if quick else {"default": LEARNERS["default"]},
+        },
         timeout=timeout,
         mem_limit_mb=mem_limit_mb,
         label="fit6d",
     )
     tag = _tag(data)
-    figures: dict[str, Any] = {"data": data.to_dict(), "data6": data6.to_dict(),
-                               "params": params, "status": res.status}
+    figures: dict[str, Any] = {
+        "data": data.to_dict(),
+        "data6": data6.to_dict(),
+        "params": params,
+        "status": res.status,
+    }
     what = f"one 90 % fit, 6-D wrench (63 subsets){tag}"
     if not res.ok:
         figures["error"] = res.error or res.describe()
-        return {"figures": figures, "rows": [
-            row("fit6d", what, res.describe(), f"<= {TARGET_FIT6D_S:g} s", status=res.status)
-        ]}
+        return {
+            "figures": figures,
+            "rows": [
+                row("fit6d", what, res.describe(), f"<= {TARGET_FIT6D_S:g} s", status=res.status)
+            ],
+        }
     v = res.value
     figures.update(v)
     check = None if quick else True
     rows = [
-        row("fit6d", f"{what}, {v['n_train'][1]} episodes",
+        row(
+            "fit6d",
+            f"{what}, {v['n_train'][1]} episodes",
             f"{fmt_s(v['fit6_s'])} (best of {len(v['fit6_times_s'])})",
-            f"<= {TARGET_FIT6D_S:g} s", ok=check and v["fit6_s"] <= TARGET_FIT6D_S),
-        row("fit6d", "  the 3-D fit in the same process",
-            f"{fmt_s(v['fit3_s'])} (best of {len(v['fit3_times_s'])})"),
+            f"<= {TARGET_FIT6D_S:g} s",
+            ok=check and v["fit6_s"] <= TARGET_FIT6D_S,
+        ),
+        row(
+            "fit6d",
+            "  the 3-D fit in the same process",
+            f"{fmt_s(v['fit3_s'])} (best of {len(v['fit3_times_s'])})",
+        ),
         row("fit6d", "  6-D / 3-D (best times, same process)", f"{v['ratio_6d_3d']:.2f}"),
-        row("fit6d", "  each timed fit, 6-D | 3-D",
-            " / ".join(fmt_s(t) for t in v["fit6_times_s"]) + " | "
-            + " / ".join(fmt_s(t) for t in v["fit3_times_s"])),
-        row("fit6d", "  candidates reaching Alg. 2, 6-D | 3-D",
-            f"{v['n_candidates'][1]:,} | {v['n_candidates'][0]:,}"),
-        row("fit6d", "peak RSS of the 6-D fit (process with the 6-D data only)",
-            f"{v['rss_peak_mb']:.0f} MB", f"<= {TARGET_RSS_MB:g} MB",
-            ok=check and v["rss_peak_mb"] <= TARGET_RSS_MB),
+        row(
+            "fit6d",
+            "  each timed fit, 6-D | 3-D",
+            " / ".join(fmt_s(t) for t in v["fit6_times_s"])
+            + " | "
+            + " / ".join(fmt_s(t) for t in v["fit3_times_s"]),
+        ),
+        row(
+            "fit6d",
+            "  candidates reaching Alg. 2, 6-D | 3-D",
+            f"{v['n_candidates'][1]:,} | {v['n_candidates'][0]:,}",
+        ),
+        row(
+            "fit6d",
+            "peak RSS of the 6-D fit (process with the 6-D data only)",
+            f"{v['rss_peak_mb']:.0f} MB",
+            f"<= {TARGET_RSS_MB:g} MB",
+            ok=check and v["rss_peak_mb"] <= TARGET_RSS_MB,
+        ),
         row("fit6d", "  with the 3-D data and fit added", f"{v['rss_peak_both_mb']:.0f} MB"),
     ]
     if v.get("learners6"):
@@ -407,8 +470,10 @@ def run_cv(
     """The ``cv`` benchmark: a full k-fold cross-validation (10; 3 with ``quick``)."""
     params = learning_params(quick)
     folds = 3 if quick else 10
-    log(f"cv: {folds}-fold cross-validation in a fresh process"
-        + (f" (limit {timeout:.0f} s)" if timeout else ""))
+    log(
+        f"cv: {folds}-fold cross-validation in a fresh process"
+        + (f" (limit {timeout:.0f} s)" if timeout else "")
+    )
     res = run_isolated(
         "benchmarks.bench_fit:cv_case",
         (data.to_dict(), params),
@@ -418,28 +483,54 @@ def run_cv(
         label="cv",
     )
     tag = _tag(data)
-    figures: dict[str, Any] = {"data": data.to_dict(), "params": params, "status": res.status,
-                               "folds": folds, "peak_rss_mb": res.peak_rss_mb}
+    figures: dict[str, Any] = {
+        "data": data.to_dict(),
+        "params": params,
+        "status": res.status,
+        "folds": folds,
+        "peak_rss_mb": res.peak_rss_mb,
+    }
     what = f"{folds}-fold cross-validation{tag}"
     if not res.ok:
         figures["error"] = res.error or res.describe()
-        return {"figures": figures, "rows": [
-            row("cv", what, res.describe(), f"<= {TARGET_CV_S:g} s", status=res.status,
-                paper=PAPER_CV)
-        ]}
+        return {
+            "figures": figures,
+            "rows": [
+                row(
+                    "cv",
+                    what,
+                    res.describe(),
+                    f"<= {TARGET_CV_S:g} s",
+                    status=res.status,
+                    paper=PAPER_CV,
+                )
+            ],
+        }
     v = res.value
     figures.update(v)
     avg = v["average"]
     fits = v["fit_seconds"]
     rows = [
-        row("cv", f"{what}: wall time", fmt_s(v["wall_s"]), f"<= {TARGET_CV_S:g} s",
-            ok=None if quick else v["wall_s"] <= TARGET_CV_S, paper=PAPER_CV),
-        row("cv", "  of which fit", f"{fmt_s(v['fit_total_s'])} "
-            f"({fmt_s(min(fits))} - {fmt_s(max(fits))} per fold)"),
+        row(
+            "cv",
+            f"{what}: wall time",
+            fmt_s(v["wall_s"]),
+            f"<= {TARGET_CV_S:g} s",
+            ok=None if quick else v["wall_s"] <= TARGET_CV_S,
+            paper=PAPER_CV,
+        ),
+        row(
+            "cv",
+            "  of which fit",
+            f"{fmt_s(v['fit_total_s'])} ({fmt_s(min(fits))} - {fmt_s(max(fits))} per fold)",
+        ),
         row("cv", "candidates per fold (mean)", f"{v['candidates']:,.0f}"),
-        row("cv", "avg precision / recall",
+        row(
+            "cv",
+            "avg precision / recall",
             f"{fmt_num(avg['precision'])} / {fmt_num(avg['recall'])}",
-            paper="real data: 0.975 / 0.993"),
+            paper="real data: 0.975 / 0.993",
+        ),
         row("cv", "peak RSS of the process", f"{res.peak_rss_mb:.0f} MB"),
     ]
     return {"figures": figures, "rows": rows}
@@ -465,23 +556,38 @@ def run_cv_tune(
         mem_limit_mb=mem_limit_mb,
         label="cv-tune",
     )
-    figures: dict[str, Any] = {"data": data.to_dict(), "params": params, "status": res.status,
-                               "folds": folds, "peak_rss_mb": res.peak_rss_mb}
+    figures: dict[str, Any] = {
+        "data": data.to_dict(),
+        "params": params,
+        "status": res.status,
+        "folds": folds,
+        "peak_rss_mb": res.peak_rss_mb,
+    }
     what = f"{folds}-fold evaluate --tune{_tag(data)}"
     target = f"<= {TARGET_CV_TUNE_S:g} s"
     if not res.ok:
         figures["error"] = res.error or res.describe()
-        return {"figures": figures,
-                "rows": [row("cv-tune", what, res.describe(), target, status=res.status)]}
+        return {
+            "figures": figures,
+            "rows": [row("cv-tune", what, res.describe(), target, status=res.status)],
+        }
     v = res.value
     figures.update(v)
     avg = v["average"]
     chosen = sorted({" ".join(f"{k}={x}" for k, x in t.items()) for t in v["tuned"] or []})
     rows = [
-        row("cv-tune", f"{what}: wall time", fmt_s(v["wall_s"]), target,
-            ok=None if quick else v["wall_s"] <= TARGET_CV_TUNE_S),
-        row("cv-tune", "avg precision / recall (nested)",
-            f"{fmt_num(avg['precision'])} / {fmt_num(avg['recall'])}"),
+        row(
+            "cv-tune",
+            f"{what}: wall time",
+            fmt_s(v["wall_s"]),
+            target,
+            ok=None if quick else v["wall_s"] <= TARGET_CV_TUNE_S,
+        ),
+        row(
+            "cv-tune",
+            "avg precision / recall (nested)",
+            f"{fmt_num(avg['precision'])} / {fmt_num(avg['recall'])}",
+        ),
         row("cv-tune", "grid points chosen by the folds", "; ".join(chosen)),
     ]
     return {"figures": figures, "rows": rows}
@@ -494,5 +600,7 @@ def run(quick: bool = False, data: DataRef | None = None, **kw: Any) -> dict[str
     data = data or dataset_file(quick)
     fit = run_fit(quick, data, **kw)
     cv = run_cv(quick, data, **kw)
-    return {"figures": {"fit": fit["figures"], "cv": cv["figures"]},
-            "rows": fit["rows"] + cv["rows"]}
+    return {
+        "figures": {"fit": fit["figures"], "cv": cv["figures"]},
+        "rows": fit["rows"] + cv["rows"],
+    }

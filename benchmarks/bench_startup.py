@@ -75,14 +75,20 @@ def _command() -> list[str]:
 
 
 def time_cli_run(
-    args: list[str], env: dict[str, str], timeout: float = 600.0,
+    args: list[str],
+    env: dict[str, str],
+    timeout: float = 600.0,
     command: list[str] | None = None,
 ) -> dict[str, Any]:
     """Run ``mtshapelets ARGS`` (or ``command ARGS``); arrival times of its progress lines."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(
-        [*(command or _command()), *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-        text=True, env=env, bufsize=1,
+        [*(command or _command()), *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        bufsize=1,
     )
     lines: list[tuple[float, str]] = []
 
@@ -160,8 +166,9 @@ def six_d(ds: Any) -> Any:
     from mtshapelets.dataset import Dataset, Episode
 
     eps = [
-        Episode(np.hstack([ep.series, 0.05 * ep.series[:, [1, 2, 0]]]), events=ep.events,
-                name=ep.name)
+        Episode(
+            np.hstack([ep.series, 0.05 * ep.series[:, [1, 2, 0]]]), events=ep.events, name=ep.name
+        )
         for ep in ds
     ]
     return Dataset(eps, dim_names=WRENCH, rate=ds.rate)
@@ -171,6 +178,7 @@ def _warmup_runs(
     work: Path, csv: Path, csv6: Path, params: list[str], quick: bool
 ) -> dict[str, Any]:
     """Empty-cache 6-D fit; ``mtshapelets warmup`` on a fresh cache, then 3-D and 6-D fits."""
+
     def env_for(name: str) -> dict[str, str]:
         env = dict(os.environ)
         if not quick:
@@ -205,20 +213,31 @@ def _warmup_rows(
         return [row(NAME, f"first run on a new shape ({key})", _exit_text(r), status="error")]
     ref = bare.get("learning_s") if bare.get("returncode") == 0 else None
     rows = [
-        row(NAME, f"6-D fit, first run ({cache})",
-            f"learning {fmt_s(w['cold6']['learning_s'])}, exit {fmt_s(w['cold6']['total_s'])}"),
+        row(
+            NAME,
+            f"6-D fit, first run ({cache})",
+            f"learning {fmt_s(w['cold6']['learning_s'])}, exit {fmt_s(w['cold6']['total_s'])}",
+        ),
         row(NAME, f"mtshapelets warmup ({cache})", f"exit {fmt_s(w['warmup']['total_s'])}"),
     ]
     for key, what in (("after3", "3-D"), ("after6", "6-D")):
         r = w[key]
-        rows.append(row(
-            NAME, f"{what} fit, first run after the warm-up",
-            f"learning {fmt_s(r['learning_s'])} ({_ratio(r['learning_s'], ref)} bare numba), "
-            f"exit {fmt_s(r['total_s'])}"))
-    rows.append(row(
-        NAME, "first run: empty cache / after the warm-up (learning)",
-        f"3-D {_ratio(first['learning_s'], w['after3']['learning_s'])}, "
-        f"6-D {_ratio(w['cold6']['learning_s'], w['after6']['learning_s'])}"))
+        rows.append(
+            row(
+                NAME,
+                f"{what} fit, first run after the warm-up",
+                f"learning {fmt_s(r['learning_s'])} ({_ratio(r['learning_s'], ref)} bare numba), "
+                f"exit {fmt_s(r['total_s'])}",
+            )
+        )
+    rows.append(
+        row(
+            NAME,
+            "first run: empty cache / after the warm-up (learning)",
+            f"3-D {_ratio(first['learning_s'], w['after3']['learning_s'])}, "
+            f"6-D {_ratio(w['cold6']['learning_s'], w['after6']['learning_s'])}",
+        )
+    )
     return rows
 
 
@@ -244,8 +263,7 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
         bare_env = dict(os.environ, NUMBA_CACHE_DIR=str(work / "bare-cache"))
 
         def fit(i: int) -> dict[str, Any]:
-            return time_cli_run(
-                ["fit", str(csv), "-o", str(work / f"model{i}.json"), *params], env)
+            return time_cli_run(["fit", str(csv), "-o", str(work / f"model{i}.json"), *params], env)
 
         log(f"startup: mtshapelets fit, run 1 ({cache})")
         first = fit(1)
@@ -257,41 +275,72 @@ def run(quick: bool = False, **_: Any) -> dict[str, Any]:
             bare.append(time_cli_run([], bare_env, command=bare_cmd))
         cache_files = (
             sum(1 for _ in (work / "numba-cache").rglob("*.nbc"))
-            if (work / "numba-cache").exists() else None
+            if (work / "numba-cache").exists()
+            else None
         )
         warm = _warmup_runs(work, csv, csv6, params, quick)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
     second, bare_best = _best(later), _best(bare)
-    figures = {"cache": cache, "first": first, "second": second, "later_runs": later,
-               "cache_files": cache_files, "command": _command(), "bare_numba": bare_best,
-               "bare_numba_runs": bare, "new_shape": warm}
+    figures = {
+        "cache": cache,
+        "first": first,
+        "second": second,
+        "later_runs": later,
+        "cache_files": cache_files,
+        "command": _command(),
+        "bare_numba": bare_best,
+        "bare_numba_runs": bare,
+        "new_shape": warm,
+    }
     rows = []
     failed = [r for r in [first, *later] if r["returncode"] != 0]
     if failed:
         rows.append(row(NAME, "mtshapelets fit", _exit_text(failed[0]), status="error"))
         return {"figures": figures, "rows": rows}
-    rows.append(row(
-        NAME, f"mtshapelets fit, first run ({cache})",
-        f"loaded {fmt_s(first['loaded_s'])}, learning {fmt_s(first['learning_s'])}, "
-        f"exit {fmt_s(first['total_s'])}"))
-    ok = None if quick or second["learning_s"] is None else (
-        second["learning_s"] <= TARGET_SECOND_RUN_S)
-    rows.append(row(
-        NAME, f"later runs from the cache, best of {REPEATS}",
-        f"loaded {fmt_s(second['loaded_s'])}, learning {fmt_s(second['learning_s'])}, "
-        f"exit {fmt_s(second['total_s'])}", f"learning <= {TARGET_SECOND_RUN_S:g} s", ok=ok))
+    rows.append(
+        row(
+            NAME,
+            f"mtshapelets fit, first run ({cache})",
+            f"loaded {fmt_s(first['loaded_s'])}, learning {fmt_s(first['learning_s'])}, "
+            f"exit {fmt_s(first['total_s'])}",
+        )
+    )
+    ok = (
+        None
+        if quick or second["learning_s"] is None
+        else (second["learning_s"] <= TARGET_SECOND_RUN_S)
+    )
+    rows.append(
+        row(
+            NAME,
+            f"later runs from the cache, best of {REPEATS}",
+            f"loaded {fmt_s(second['loaded_s'])}, learning {fmt_s(second['learning_s'])}, "
+            f"exit {fmt_s(second['total_s'])}",
+            f"learning <= {TARGET_SECOND_RUN_S:g} s",
+            ok=ok,
+        )
+    )
     rows.append(row(NAME, "  learning, each run", _spread(later)))
     if cache_files is not None:
         rows.append(row(NAME, "numba cache files written by run 1", f"{cache_files}"))
     if bare_best["returncode"] == 0 and bare_best["learning_s"] is not None:
-        rows.append(row(NAME, f"reference: bare numba, best of {REPEATS} (interleaved)",
-                        f"first cached call {fmt_s(bare_best['learning_s'])} "
-                        f"({_spread(bare)})"))
-        rows.append(row(NAME, "later runs' learning above bare numba (bests)",
-                        f"{fmt_s(second['learning_s'] - bare_best['learning_s'])} "
-                        f"({second['learning_s'] / bare_best['learning_s']:.2f}x)"))
+        rows.append(
+            row(
+                NAME,
+                f"reference: bare numba, best of {REPEATS} (interleaved)",
+                f"first cached call {fmt_s(bare_best['learning_s'])} ({_spread(bare)})",
+            )
+        )
+        rows.append(
+            row(
+                NAME,
+                "later runs' learning above bare numba (bests)",
+                f"{fmt_s(second['learning_s'] - bare_best['learning_s'])} "
+                f"({second['learning_s'] / bare_best['learning_s']:.2f}x)",
+            )
+        )
     else:
         rows.append(row(NAME, "reference: bare numba", _exit_text(bare_best), status="error"))
     rows.extend(_warmup_rows(warm, first, bare_best, cache))

@@ -77,7 +77,12 @@ def row_case(
     # warm up on a few training episodes; a small no-pruning fit is still small
     warm = warm_up_fit(train, {**params, "pruning": pruning}, n=12)
     res = table2_row(
-        ds, params, train_fraction, pruning, full=True, seed=seed,
+        ds,
+        params,
+        train_fraction,
+        pruning,
+        full=True,
+        seed=seed,
         min_class_episodes=min_class_episodes,
     )
     if res.result is None:
@@ -146,8 +151,10 @@ def run(
     results: dict[tuple[float, str], Any] = {}
     for i, (f, p) in enumerate(wanted):
         label = f"table2 {f:.0%} train, pruning={p}"
-        log(f"{label} [{i + 1}/{len(wanted)}]: running"
-            + (f", limit {timeout:.0f} s" if timeout else ""))
+        log(
+            f"{label} [{i + 1}/{len(wanted)}]: running"
+            + (f", limit {timeout:.0f} s" if timeout else "")
+        )
         res = run_isolated(
             "benchmarks.bench_table2:row_case",
             (data.to_dict(), p, f),
@@ -161,8 +168,7 @@ def run(
 
     tag = "" if data.source == "simulated" else f" [{data.source} data]"
     rows = []
-    figures: dict[str, Any] = {"data": data.to_dict(), "params": learning_params(quick),
-                               "rows": []}
+    figures: dict[str, Any] = {"data": data.to_dict(), "params": learning_params(quick), "rows": []}
     for f in FRACTIONS:
         for p in PAPER_ORDER:
             key = (f, p)
@@ -182,16 +188,33 @@ def run(
                     ok = res.ok
             ref = PAPER[key]
             paper = f"{ref[1]} ({ref[0]}), {ref[2]} s, {ref[3]}/{ref[4]}"
-            rows.append(row(NAME, f"{f:.0%} train, {p}{tag}", text, target, ok=ok,
-                            paper=paper, status=status or None))
-            entry: dict[str, Any] = {"train_fraction": f, "pruning": p,
-                                     "status": "skipped" if res is None else res.status,
-                                     "paper": dict(zip(("share", "candidates", "runtime_s",
-                                                        "precision", "recall"), ref,
-                                                       strict=True))}
+            rows.append(
+                row(
+                    NAME,
+                    f"{f:.0%} train, {p}{tag}",
+                    text,
+                    target,
+                    ok=ok,
+                    paper=paper,
+                    status=status or None,
+                )
+            )
+            entry: dict[str, Any] = {
+                "train_fraction": f,
+                "pruning": p,
+                "status": "skipped" if res is None else res.status,
+                "paper": dict(
+                    zip(
+                        ("share", "candidates", "runtime_s", "precision", "recall"),
+                        ref,
+                        strict=True,
+                    )
+                ),
+            }
             if res is not None:
-                entry.update({"wall_s": res.wall_s, "peak_rss_mb": res.peak_rss_mb,
-                              "limits": res.limits})
+                entry.update(
+                    {"wall_s": res.wall_s, "peak_rss_mb": res.peak_rss_mb, "limits": res.limits}
+                )
                 if res.ok:
                     entry.update(res.value)
                 elif res.error:

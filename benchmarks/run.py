@@ -50,8 +50,15 @@ def _streaming_rows(result: dict[str, Any]) -> list[dict[str, str]]:
         if isinstance(r, dict):
             measure = str(r.get("measure", r.get("measurement", "")))
             value = " ".join(str(r[k]) for k in ("value", "unit") if r.get(k) not in (None, ""))
-            out.append(row("streaming", measure, value, str(r.get("target", "")),
-                           status=str(r.get("status", "")) or None))
+            out.append(
+                row(
+                    "streaming",
+                    measure,
+                    value,
+                    str(r.get("target", "")),
+                    status=str(r.get("status", "")) or None,
+                )
+            )
         else:  # a sequence: measurement, value, [target]
             cells = [str(c) for c in r]
             out.append(row("streaming", *cells[:3]))
@@ -60,9 +67,12 @@ def _streaming_rows(result: dict[str, Any]) -> list[dict[str, str]]:
 
 def _run_streaming(quick: bool, **_: Any) -> dict[str, Any]:
     if importlib.util.find_spec("benchmarks.bench_streaming") is None:
-        return {"figures": {"status": "absent"},
-                "rows": [row("streaming", "benchmarks/bench_streaming.py", "not present",
-                             status="skipped")]}
+        return {
+            "figures": {"status": "absent"},
+            "rows": [
+                row("streaming", "benchmarks/bench_streaming.py", "not present", status="skipped")
+            ],
+        }
     mod = importlib.import_module("benchmarks.bench_streaming")
     result = mod.run(quick)
     figures = result.get("figures", {k: v for k, v in result.items() if k != "rows"})
@@ -109,12 +119,19 @@ def _compare_cv(previous: dict[str, Any] | None, cv: dict[str, Any]) -> dict[str
     changed += [c for c in old.get("classes", {}) if c not in cv["classes"]]
     was = old["average"]
     if not changed:
-        return row("cv", f"precision/recall vs previous run ({old.get('date', '?')})",
-                   "unchanged (every class's TP/FP/FN equal)", ok=True)
-    return row("cv", f"precision/recall vs previous run ({old.get('date', '?')})",
-               f"CHANGED in {', '.join(sorted(changed))}; was "
-               f"{_common.fmt_num(was.get('precision'))} / {_common.fmt_num(was.get('recall'))}",
-               status="changed")
+        return row(
+            "cv",
+            f"precision/recall vs previous run ({old.get('date', '?')})",
+            "unchanged (every class's TP/FP/FN equal)",
+            ok=True,
+        )
+    return row(
+        "cv",
+        f"precision/recall vs previous run ({old.get('date', '?')})",
+        f"CHANGED in {', '.join(sorted(changed))}; was "
+        f"{_common.fmt_num(was.get('precision'))} / {_common.fmt_num(was.get('recall'))}",
+        status="changed",
+    )
 
 
 def _table2_row(text: str) -> tuple[float, str]:
@@ -138,28 +155,61 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m benchmarks.run", description=__doc__.splitlines()[0]
     )
-    parser.add_argument("--full", action="store_true",
-                        help="also the no-pruning 90 %% row of Table II (millions of candidates)")
-    parser.add_argument("--quick", action="store_true",
-                        help="tiny sizes: checks the harness in seconds, figures mean nothing")
-    parser.add_argument("--only", nargs="+", choices=NAMES, metavar="NAME",
-                        help=f"run only these benchmarks ({', '.join(NAMES)})")
-    parser.add_argument("--profile", action="store_true",
-                        help="print a cProfile of one 90 %% fit (top cumulative functions)")
-    parser.add_argument("--row-timeout", type=float, default=_common.DEFAULT_TIMEOUT_S,
-                        metavar="S", help="wall-clock limit of each isolated case "
-                        "(fit, cv, each Table II row), default %(default)g s")
-    parser.add_argument("--mem-limit-mb", type=float, default=_common.DEFAULT_MEM_LIMIT_MB,
-                        metavar="MB", help="kill an isolated case whose RSS passes this, "
-                        "default %(default)g MB")
-    parser.add_argument("--rows", nargs="+", metavar="F:PRUNING", type=_table2_row,
-                        help="Table II: run only these rows, e.g. 0.9:extrema 0.1:none "
-                        "(a listed 90 %% no-pruning row runs without --full)")
-    parser.add_argument("--output", metavar="PATH",
-                        help="results file (default benchmarks/results.json; "
-                        "with --quick a temporary file)")
-    parser.add_argument("--no-cache", action="store_true",
-                        help="regenerate the simulated data set instead of reusing the cached one")
+    parser.add_argument(
+        "--full",
+        action="store_true",
+        help="also the no-pruning 90 %% row of Table II (millions of candidates)",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="tiny sizes: checks the harness in seconds, figures mean nothing",
+    )
+    parser.add_argument(
+        "--only",
+        nargs="+",
+        choices=NAMES,
+        metavar="NAME",
+        help=f"run only these benchmarks ({', '.join(NAMES)})",
+    )
+    parser.add_argument(
+        "--profile",
+        action="store_true",
+        help="print a cProfile of one 90 %% fit (top cumulative functions)",
+    )
+    parser.add_argument(
+        "--row-timeout",
+        type=float,
+        default=_common.DEFAULT_TIMEOUT_S,
+        metavar="S",
+        help="wall-clock limit of each isolated case "
+        "(fit, cv, each Table II row), default %(default)g s",
+    )
+    parser.add_argument(
+        "--mem-limit-mb",
+        type=float,
+        default=_common.DEFAULT_MEM_LIMIT_MB,
+        metavar="MB",
+        help="kill an isolated case whose RSS passes this, default %(default)g MB",
+    )
+    parser.add_argument(
+        "--rows",
+        nargs="+",
+        metavar="F:PRUNING",
+        type=_table2_row,
+        help="Table II: run only these rows, e.g. 0.9:extrema 0.1:none "
+        "(a listed 90 %% no-pruning row runs without --full)",
+    )
+    parser.add_argument(
+        "--output",
+        metavar="PATH",
+        help="results file (default benchmarks/results.json; with --quick a temporary file)",
+    )
+    parser.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="regenerate the simulated data set instead of reusing the cached one",
+    )
     args = parser.parse_args(argv)
 
     names = list(args.only) if args.only else list(NAMES)
@@ -178,15 +228,22 @@ def main(argv: list[str] | None = None) -> int:
 
     t_start = time.perf_counter()
     machine = _common.machine_info()
-    log(f"{machine['cpu']}, {machine['usable_cores']} cores, numba threads "
-        f"{machine['numba_threads']}, load {machine['load_average']}")
+    log(
+        f"{machine['cpu']}, {machine['usable_cores']} cores, numba threads "
+        f"{machine['numba_threads']}, load {machine['load_average']}"
+    )
     data = None
     if NEEDS_DATA & set(names) or args.profile:
         data = _common.dataset_file(args.quick, use_cache=not args.no_cache)
         log(f"data: {data.source} {data.n_episodes} episodes ({data.path})")
 
-    kw = {"data": data, "full": args.full, "timeout": args.row_timeout,
-          "mem_limit_mb": args.mem_limit_mb, "only_rows": args.rows}
+    kw = {
+        "data": data,
+        "full": args.full,
+        "timeout": args.row_timeout,
+        "mem_limit_mb": args.mem_limit_mb,
+        "only_rows": args.rows,
+    }
     rows: list[dict[str, str]] = []
     figures: dict[str, Any] = {}
     for name in names:
@@ -196,9 +253,17 @@ def main(argv: list[str] | None = None) -> int:
             result = _runner(name)(args.quick, **kw)
         except Exception as exc:  # one broken benchmark must not lose the others
             log(f"{name} failed:\n{traceback.format_exc()}")
-            result = {"figures": {"status": "error", "error": f"{type(exc).__name__}: {exc}"},
-                      "rows": [row(name, "benchmark", f"error: {type(exc).__name__}: {exc}"[:140],
-                                   status="error")]}
+            result = {
+                "figures": {"status": "error", "error": f"{type(exc).__name__}: {exc}"},
+                "rows": [
+                    row(
+                        name,
+                        "benchmark",
+                        f"error: {type(exc).__name__}: {exc}"[:140],
+                        status="error",
+                    )
+                ],
+            }
         result["figures"]["elapsed_s"] = time.perf_counter() - t0
         figures[name] = result["figures"]
         rows.extend(result["rows"])
@@ -219,8 +284,14 @@ def main(argv: list[str] | None = None) -> int:
     machine["threading_layer"] = end["threading_layer"]  # known once a kernel ran
     doc = {
         "machine": machine,
-        "args": {"full": args.full, "quick": args.quick, "only": names, "rows": args.rows,
-                 "row_timeout_s": args.row_timeout, "mem_limit_mb": args.mem_limit_mb},
+        "args": {
+            "full": args.full,
+            "quick": args.quick,
+            "only": names,
+            "rows": args.rows,
+            "row_timeout_s": args.row_timeout,
+            "mem_limit_mb": args.mem_limit_mb,
+        },
         "data": None if data is None else data.to_dict(),
         "elapsed_s": time.perf_counter() - t_start,
         "rows": rows,
@@ -229,10 +300,14 @@ def main(argv: list[str] | None = None) -> int:
     _common.write_json(out_path, doc)
     print(format_table(rows))
     load = machine["load_average"]
-    print(f"\n{machine['cpu']}, {machine['usable_cores']} cores, numba "
-          f"{machine['numba']} ({machine['numba_threads']} threads), numpy {machine['numpy']}; "
-          f"load {load[0]:.1f} -> {machine['load_average_end'][0]:.1f}; "
-          f"{doc['elapsed_s']:.0f} s in all; wrote {out_path}" if load else f"wrote {out_path}")
+    print(
+        f"\n{machine['cpu']}, {machine['usable_cores']} cores, numba "
+        f"{machine['numba']} ({machine['numba_threads']} threads), numpy {machine['numpy']}; "
+        f"load {load[0]:.1f} -> {machine['load_average_end'][0]:.1f}; "
+        f"{doc['elapsed_s']:.0f} s in all; wrote {out_path}"
+        if load
+        else f"wrote {out_path}"
+    )
     # a missed target is a measurement, not a failure of the suite: exit 1 only
     # when a benchmark could not run at all
     return 1 if any(r["status"] == "error" for r in rows) else 0

@@ -74,9 +74,7 @@ def _caps(det: ShapeletEventDetector, train, rule: str) -> dict[str, int]:
     return fit_caps(bank, train.labels, found, det.get_params())
 
 
-def measure(
-    scenario: str, seed: int, episodes: int, folds: int, params: dict, fits=FITS
-) -> dict:
+def measure(scenario: str, seed: int, episodes: int, folds: int, params: dict, fits=FITS) -> dict:
     """One data set: summed counts per variant of the ``fits`` (names of :data:`ALL_FITS`)."""
     ds = simulate_wiping(episodes, seed=seed, scenario=scenario)
     parts: dict[str, list[EvaluationResult]] = {}

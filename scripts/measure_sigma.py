@@ -37,9 +37,7 @@ def measure(ds, scenario: str, seed: int, dims: int, estimate: str, folds: int) 
     params = {} if ESTIMATES[estimate] is None else {"sigma_min": ESTIMATES[estimate]}
     cv = cross_validate(ds, params, folds=folds, seed=0)
     sig = np.array([np.atleast_1d(f.sigma_min) for f in cv.folds])
-    classes = {
-        lab: {"precision": m.precision, "recall": m.recall} for lab, m in cv.classes.items()
-    }
+    classes = {lab: {"precision": m.precision, "recall": m.recall} for lab, m in cv.classes.items()}
     return {
         "scenario": scenario,
         "seed": seed,

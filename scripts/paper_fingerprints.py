@@ -131,8 +131,11 @@ def main(argv: list[str] | None = None) -> int:
     if not args.write:
         recorded = json.loads(REFERENCE.read_text()).get("environment")
         if recorded != environment():
-            print(f"paper fingerprints: recorded under {recorded}, this is {environment()}; "
-                  "record them again from the code before the change", file=sys.stderr)
+            print(
+                f"paper fingerprints: recorded under {recorded}, this is {environment()}; "
+                "record them again from the code before the change",
+                file=sys.stderr,
+            )
             return 2
     got = fingerprints(extra=PAPER)
     got["environment"] = environment()

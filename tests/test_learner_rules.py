@@ -336,13 +336,17 @@ def test_model_keeps_the_rules_it_was_fitted_with():
     det = ShapeletEventDetector(sl_max=24, n_lengths=2, w_ext=4, sigma_min=0.2)
     det.fit(series, labels)
     data = json.loads(json.dumps(det.to_dict()))
-    assert data["rules"] == det.rules() == {
-        "selection": "gain",
-        "detection": "minima",
-        "count_cap": True,
-        "max_shapelets": 1,
-        "d_max": 0.3,
-    }
+    assert (
+        data["rules"]
+        == det.rules()
+        == {
+            "selection": "gain",
+            "detection": "minima",
+            "count_cap": True,
+            "max_shapelets": 1,
+            "d_max": 0.3,
+        }
+    )
     # the same file read by a library whose method stands for other rules:
     # the stored rules become overrides and the model detects as it did
     back = model_from_dict(data, ShapeletEventDetector)

@@ -149,4 +149,3 @@ def joblib_tasks() -> int:
     if type(backend).__name__ == "LokyBackend" and n_jobs is None:
         return 1  # nothing configured
     return max(2, 2 * int(backend.effective_n_jobs(n_jobs)))
-

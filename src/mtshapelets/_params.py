@@ -162,8 +162,7 @@ class Samples(Domain):
             return
         if not _is_int(value) or value < self.minimum:  # type: ignore[operator]
             raise ValueError(
-                f'{name} must be an integer >= {self.minimum} or seconds like "2.0s", '
-                f"got {value!r}"
+                f'{name} must be an integer >= {self.minimum} or seconds like "2.0s", got {value!r}'
             )
 
     def parse(self, text: str) -> int | str:
@@ -412,9 +411,7 @@ class TuneGrid(Domain):
         size = 1
         for key, values in value.items():
             if key not in TUNABLE:
-                raise ValueError(
-                    f"{name}: cannot tune {key!r}; a grid varies {', '.join(TUNABLE)}"
-                )
+                raise ValueError(f"{name}: cannot tune {key!r}; a grid varies {', '.join(TUNABLE)}")
             if not isinstance(values, list | tuple) or not values:
                 raise ValueError(f"{name}: {key} needs a non-empty list of values, got {values!r}")
             for v in values:

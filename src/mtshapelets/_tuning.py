@@ -395,4 +395,3 @@ def tuning_to_dict(det: Any) -> dict[str, Any] | None:
         "chosen": dict(chosen),
         "scores": [dict(s) for s in det.tune_scores_],
     }
-

@@ -126,6 +126,7 @@ class StreamRules:
     count_caps: Sequence[int | None] | None = None
     unions: Mapping[str, int] | None = None
 
+
 #: with the excursion rule, the clock keeps the times of this many longest
 #: shapelet lengths beyond the latency (an excursion longer than that gets the
 #: time of a later sample)
