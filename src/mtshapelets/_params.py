@@ -258,7 +258,7 @@ class FloatRange(Domain):
     >>> FloatRange(0.0).parse("inf")
     Traceback (most recent call last):
     ...
-    ValueError: expected a number >= 0, got 'inf'
+    ValueError: expected a finite number >= 0, got 'inf'
     """
 
     low: float
@@ -276,7 +276,7 @@ class FloatRange(Domain):
 
     def parse(self, text: str) -> float:
         positive = self.strict and self.low == 0
-        what = "a positive number" if positive else f"a number {self._bound()}"
+        what = "a finite positive number" if positive else f"a finite number {self._bound()}"
         return _parse(float, text, self._ok, what)
 
     def describe(self) -> str:

@@ -35,7 +35,6 @@ from typing import Any
 
 import numpy as np
 
-from mtshapelets._rules import METHOD_VALUED, METHODS
 from mtshapelets.evaluation.crossval import CrossValidationResult, FoldResult, _run_fold, _shown
 from mtshapelets.evaluation.metrics import check_event_times
 from mtshapelets.evaluation.splits import kfold_indices
@@ -89,56 +88,27 @@ def canonical_name(name: str) -> str:
 
 
 def _convert(name: str, text: str) -> Any:
-    default = _detector_defaults()[name]
-    if default is None and name in METHOD_VALUED:
-        default = METHODS["paper"][name]  # left to the method by default: its value's type
-    t = text.strip()
-    if (name in ("sl_max", "w_ext") and t.endswith("s")) or (
-        default is None and name != "sigma_min"
-    ):  # a length in seconds, or a value whose default (None) has no type: the domain's
-        from mtshapelets._params import param
+    """One swept value, parsed as its command-line option is (the parameter table's domain)."""
+    from mtshapelets._params import param
 
-        try:
-            return param(name).domain.parse(t)
-        except ValueError as exc:
-            raise ValueError(f"{name}: {exc}") from None
-    if name == "sigma_min":
-        if t.lower() in ("none", "auto", "estimate"):
-            return None
-        if t.lower() == "per-channel":
-            return "per-channel"
-        kind: type = float
-    elif isinstance(default, bool):
-        kind = bool
-    elif isinstance(default, int):
-        kind = int
-    elif isinstance(default, float):
-        kind = float
-    else:
-        kind = str
-    if kind is str:
-        if not t:
-            raise ValueError(f"{name}: empty value")
-        return t
+    t = text.strip()
+    if name == "sigma_min" and t.lower() in ("none", "auto", "estimate"):
+        return None
     try:
-        value = kind(t)
-    except ValueError:
-        what = "an integer" if kind is int else "a number"
-        raise ValueError(f"{name}: expected {what}, got {text!r}") from None
-    if kind is float and not math.isfinite(value):
-        raise ValueError(f"{name}: expected a finite number, got {text!r}")
-    return value
+        return param(name).domain.parse(t)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
 
 
 def parse_param(text: str) -> tuple[str, list[Any]]:
     """Parse ``NAME=V1,V2,...`` into the detector parameter and its values.
 
-    Values take the type of the parameter's default (``sl_max`` int,
-    ``d_max`` float, ``pruning`` str, ...); ``sigma_min`` also takes ``none``
-    (estimate it) and ``per-channel`` (one robust estimate per channel; a
-    per-channel list cannot be swept).  A parameter whose default is None
-    (``max_shapelets``, ``count_cap``, ``selection``, ...) is parsed as its
-    command-line option is (``count_cap=on,off``).  Duplicates are refused.
+    Every value is parsed as the parameter's command-line option is (the
+    parameter table's domain: ``sl_max`` an integer or seconds, ``d_max`` a
+    finite number, ``pruning`` one of its choices, ``count_cap=on,off``);
+    ``sigma_min`` also takes ``none`` (estimate it) and ``per-channel`` (one
+    robust estimate per channel; a per-channel list cannot be swept).
+    Duplicates are refused.
 
     Examples
     --------
