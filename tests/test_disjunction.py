@@ -192,3 +192,27 @@ def test_a_shapelet_of_another_label_in_the_union_is_refused():
 
     with pytest.raises(ValueError, match="unions"):
         StreamingDetector([s], sigma_min=0.1, n_dims=1, rules=StreamRules(unions={"b": 2}))
+
+
+def test_evaluation_matches_a_union_within_its_longest_shapelet():
+    """Alg. 7's len(s) for a class of several shapelets is the longest one's."""
+    from mtshapelets._tuning import event_counts
+    from mtshapelets.dataset import Dataset, Episode
+    from mtshapelets.evaluation import evaluate_detector
+
+    short, long_ = (Shapelet("hit", np.zeros((n, 1)), (0,), 1.0, 1.0, 0.0) for n in (16, 40))
+
+    class Union:  # a fitted stand-in: the union of a short and a long shapelet
+        def __init__(self, more):
+            self.shapelets_ = {"hit": short}
+            self.more_shapelets_ = {"hit": more} if more else {}
+
+        def detect(self, series):
+            return [Event("hit", 80, 0.0)]
+
+    ds = Dataset([Episode(np.zeros((200, 1)), events={"hit": [50]})], dim_names=None, rate=25.0)
+    m = evaluate_detector(Union((long_,)), ds).classes["hit"]
+    assert (m.tp, m.fp, m.fn) == (1, 0, 0)  # 30 samples off: inside 40, outside 16
+    assert event_counts(Union((long_,)), ds) == {"hit": [1, 0, 0]}
+    m = evaluate_detector(Union(()), ds).classes["hit"]
+    assert (m.tp, m.fp, m.fn) == (0, 1, 1)

@@ -44,6 +44,7 @@ __all__ = [
     "UnionBuffer",
     "class_shapelets",
     "extend",
+    "match_windows",
     "union_events",
     "union_gap",
     "unions",
@@ -98,6 +99,22 @@ def union_events(found: Sequence[Iterable[Event]], gap: int) -> list[Event]:
 def class_shapelets(det: Any, c: str) -> tuple[Shapelet, ...]:
     """Return the shapelets of class ``c`` of fitted ``det``: the first, then the further ones."""
     return (det.shapelets_[c], *getattr(det, "more_shapelets_", {}).get(c, ()))
+
+
+def match_windows(det: Any) -> dict[str, int]:
+    """Per class of fitted ``det``, the ``len(s)`` of Alg. 7's matching: its longest shapelet.
+
+    With one shapelet per class, that shapelet's length; a union's event
+    comes from any of its shapelets, so the longest one's window is used.
+
+    Examples
+    --------
+    >>> s = [Shapelet("a", np.zeros((l, 1)), (0,), 1.0, 1.0, 0.0) for l in (16, 33)]
+    >>> det = type("D", (), {"shapelets_": {"a": s[0]}, "more_shapelets_": {"a": s[1:]}})()
+    >>> match_windows(det)
+    {'a': 33}
+    """
+    return {c: max(s.length for s in class_shapelets(det, c)) for c in det.shapelets_}
 
 
 def unions(det: Any) -> dict[str, int]:

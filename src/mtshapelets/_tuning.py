@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from mtshapelets._disjunction import match_windows
 from mtshapelets._matching import match_events
 from mtshapelets._params import tune_grid, tune_points
 from mtshapelets._validation import TrainingData
@@ -154,7 +155,7 @@ def event_counts(det: Any, dataset: Dataset) -> dict[str, list[int]]:
     >>> event_counts(Fixed(), ds)
     {'push': [1, 1, 0]}
     """
-    windows = {label: int(s.length) for label, s in det.shapelets_.items()}
+    windows = match_windows(det)
     labels = set(windows)
     for ep in dataset:
         labels |= set(ep.labels)

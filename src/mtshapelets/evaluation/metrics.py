@@ -24,6 +24,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from mtshapelets._disjunction import match_windows
 from mtshapelets._matching import EventCounts, match_events
 from mtshapelets.errors import DataError
 
@@ -422,6 +423,5 @@ def evaluate_detector(det: Any, dataset: Any) -> EvaluationResult:
 
 def _score(det: Any, dataset: Any) -> EvaluationResult:
     """:func:`evaluate_detector` without the data-set check (for folds)."""
-    windows = {label: s.length for label, s in det.shapelets_.items()}
     predictions = [det.detect(series) for series in dataset.series]
-    return _evaluate(predictions, dataset, windows)
+    return _evaluate(predictions, dataset, match_windows(det))
