@@ -796,3 +796,12 @@ def test_cross_validate_with_the_real_detector():
     assert doc["average"]["recall"] >= 0.8 and doc["average"]["precision"] >= 0.8
     assert doc["candidates"] > 0 and len(progress) == 2
     assert all(f.sigma_min > 0 for f in cv.folds)  # estimated on each training part
+
+
+def test_dataset_names_the_dimensions_of_its_episodes():
+    """Without dim_names a data set of other than three dimensions is d0, d1, ...; not refused."""
+    six = Dataset([Episode(np.zeros((5, 6)), labels={"a"})])
+    assert six.dim_names == ("d0", "d1", "d2", "d3", "d4", "d5") and six.n_dims == 6
+    assert Dataset([Episode(np.zeros((5, 3)))]).dim_names == ("x", "y", "z")
+    with pytest.raises(DataError, match="episode 1: has 2 dimensions, the data set has 3"):
+        Dataset([Episode(np.zeros((5, 3))), Episode(np.zeros((5, 2)))])

@@ -151,9 +151,9 @@ class Dataset(Sequence[Episode]):
     ----------
     episodes : iterable of Episode
         The episodes.  All must have ``len(dim_names)`` dimensions.
-    dim_names : sequence of str, default ("x", "y", "z")
-        Names of the dimensions.  ``None`` takes the default names if the
-        episodes have three dimensions and ``d0, d1, ...`` otherwise.
+    dim_names : sequence of str or None, default None
+        Names of the dimensions.  ``None``: ``x, y, z`` if the episodes have
+        three dimensions (or there are none) and ``d0, d1, ...`` otherwise.
     rate : float, default 25.0
         Sampling rate in Hz.
 
@@ -161,8 +161,10 @@ class Dataset(Sequence[Episode]):
     --------
     >>> import numpy as np
     >>> ds = Dataset([Episode(np.zeros((4, 3))), Episode(np.ones((6, 3)), labels={"a"})])
-    >>> len(ds), ds.n_dims, ds.classes
-    (2, 3, ('a',))
+    >>> len(ds), ds.n_dims, ds.classes, ds.dim_names
+    (2, 3, ('a',), ('x', 'y', 'z'))
+    >>> Dataset([Episode(np.zeros((4, 2)))]).dim_names
+    ('d0', 'd1')
     >>> [s.shape for s in ds.series]
     [(4, 3), (6, 3)]
     """
@@ -170,7 +172,7 @@ class Dataset(Sequence[Episode]):
     def __init__(
         self,
         episodes: Iterable[Episode],
-        dim_names: Sequence[str] | None = DEFAULT_DIM_NAMES,
+        dim_names: Sequence[str] | None = None,
         rate: float = DEFAULT_RATE_HZ,
     ) -> None:
         eps = list(episodes)
