@@ -216,3 +216,19 @@ def test_evaluation_matches_a_union_within_its_longest_shapelet():
     assert event_counts(Union((long_,)), ds) == {"hit": [1, 0, 0]}
     m = evaluate_detector(Union(()), ds).classes["hit"]
     assert (m.tp, m.fp, m.fn) == (0, 1, 1)
+
+
+def test_report_figures_say_a_union_is_drawn_by_its_first_shapelet(two, tmp_path):
+    pytest.importorskip("matplotlib")
+    from mtshapelets.dataset import Dataset, Episode
+    from mtshapelets.report.figures import FigureJob, make_figures
+
+    det, series, times = two
+    ds = Dataset([Episode(x, events=t) for x, t in zip(series, times, strict=True)], dim_names=None)
+    job = FigureJob(ds, det, tmp_path, None, 50, {"shapelets", "detections"})
+    figs = {f.key: f for f in make_figures(job)}
+    shown = "Classes with several shapelets (hit) show their first."
+    assert figs["shapelets"].caption.endswith(shown)
+    assert "The first of the class's 2 shapelets alone; the model detects their union." in (
+        figs["detection_hit"].caption
+    )

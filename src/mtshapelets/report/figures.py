@@ -78,7 +78,15 @@ def _shapelets(job: FigureJob, progress: _Progress) -> list[Figure]:
         "The shapelet of every class, fitted on all episodes; z-normalised values of "
         "the channels it uses (x red, y green, z blue)."
     )
+    several = sorted(c for c in job.model.classes_ if _n_further(job, c))
+    if several:
+        caption += f" Classes with several shapelets ({', '.join(several)}) show their first."
     return [Figure("shapelets", "shapelets", rel, "Learned shapelets (Fig. 5)", caption)]
+
+
+def _n_further(job: FigureJob, c: str) -> int:
+    """How many shapelets class ``c`` has beyond its first (``max_shapelets > 1``)."""
+    return len(getattr(job.model, "more_shapelets_", {}).get(c, ()))
 
 
 def _episodes(job: FigureJob, progress: _Progress) -> list[Figure]:
@@ -144,6 +152,11 @@ def _detections(job: FigureJob, progress: _Progress) -> list[Figure]:
             f"{name}: the shapelet at each match, the clipped distance profile, δ, "
             "detected (solid) and labelled (dashed) times."
         )
+        if _n_further(job, c):
+            caption += (
+                f" The first of the class's {_n_further(job, c) + 1} shapelets alone;"
+                " the model detects their union."
+            )
         out.append(Figure(f"detection_{c}", "detections", rel, c, caption))
     return out
 
