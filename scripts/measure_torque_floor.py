@@ -11,7 +11,11 @@ shortest candidate length, 16 samples), three ways:
   apart, ``[F, F, F, T, T, T]``;
 * ``ratio:R``: ``[S, S, S, R*S, R*S, R*S]``, ``S`` the scalar estimate
   (``R = 0.03`` is the simulator's torque-to-force scale of its sensor
-  errors, which a user does not know).
+  errors, which a user does not know);
+* ``scaled``: ``[S, S, S, r*S, r*S, r*S]`` with ``r`` measured: the ratio of
+  the torques' to the forces' largest robust per-channel estimate
+  (``sigma_min="per-channel"``'s statistic: the median over the episodes of
+  each one's largest window std).
 
 Each fit is scored on its test fold by Alg. 7 (window ``len(s)``).  One JSON
 line per (seed, fold, floor) goes to ``--out`` with the per-class TP / FP /
@@ -52,12 +56,19 @@ def floors(name: str, empty: list[np.ndarray]) -> list[float] | None:
     """Return ``sigma_min`` of floor ``name`` from the episodes without labels."""
     if name == "scalar":
         return None
-    stds = [sliding_window_view(e, WINDOW, axis=0).std(axis=-1) for e in empty]
-    tops = np.max([s.max(axis=0) for s in stds], axis=0)
+    # per episode and channel, the largest std of a window of WINDOW samples
+    maxima = np.array(
+        [sliding_window_view(e, WINDOW, axis=0).std(axis=-1).max(axis=0) for e in empty]
+    )
+    tops = maxima.max(axis=0)
     if name == "unit":
         return [float(tops[:3].max())] * 3 + [float(tops[3:].max())] * 3
-    ratio = float(name.split(":", 1)[1])
     s = float(tops.max())
+    if name == "scaled":
+        robust = np.median(maxima, axis=0)
+        ratio = float(robust[3:].max() / robust[:3].max())
+    else:
+        ratio = float(name.split(":", 1)[1])
     return [s] * 3 + [ratio * s] * 3
 
 
