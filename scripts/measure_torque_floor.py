@@ -17,7 +17,9 @@ shortest candidate length, 16 samples), three ways:
   (``sigma_min="per-channel"``'s statistic: the median over the episodes of
   each one's largest window std).
 
-Each fit is scored on its test fold by Alg. 7 (window ``len(s)``).  One JSON
+``--max-subset-size K`` searches only dimension subsets of at most ``K``
+channels (the rows' floor then reads ``... subsets<=K``).  Each fit is
+scored on its test fold by Alg. 7 (window ``len(s)``).  One JSON
 line per (seed, fold, floor) goes to ``--out`` with the per-class TP / FP /
 FN counts, the floors, the fit time and the dimensions of every shapelet;
 ``--table`` prints, per floor, class-averaged precision / recall of the
@@ -27,7 +29,7 @@ time, over the (seed, fold) pairs that every floor has.
 Usage::
 
     PYTHONPATH=src NUMBA_NUM_THREADS=1 python scripts/measure_torque_floor.py \
-        --seeds 0 1 2 3 4 --folds 0 1 2 --floors scalar unit ratio:0.03 --out floor6.jsonl
+        --seeds 0 1 2 3 4 --folds 0 1 2 --floors scalar unit ratio:0.03 scaled --out floor6.jsonl
     python scripts/measure_torque_floor.py --table floor6.jsonl
 """
 
@@ -72,12 +74,14 @@ def floors(name: str, empty: list[np.ndarray]) -> list[float] | None:
     return [s] * 3 + [ratio * s] * 3
 
 
-def measure(ds, scenario: str, seed: int, fold: int, name: str) -> dict:
+def measure(ds, scenario: str, seed: int, fold: int, name: str, max_subset: int | None) -> dict:
     """Fit and score one fold with one floor; return its row."""
     train, test = kfold_indices(len(ds), 10, 0)[fold]
     trd, ted = ds.subset(train), ds.subset(test)
     empty = [s for s, lab in zip(trd.series, trd.labels, strict=True) if not lab]
-    det = ShapeletEventDetector(method="default", sigma_min=floors(name, empty))
+    det = ShapeletEventDetector(
+        method="default", sigma_min=floors(name, empty), max_subset_size=max_subset
+    )
     t0 = time.perf_counter()
     det.fit(trd.series, trd.labels, rate=ds.rate)
     fit_s = time.perf_counter() - t0
@@ -88,7 +92,7 @@ def measure(ds, scenario: str, seed: int, fold: int, name: str) -> dict:
         "scenario": scenario,
         "seed": seed,
         "fold": fold,
-        "floor": name,
+        "floor": name if max_subset is None else f"{name} subsets<={max_subset}",
         "fit_s": round(fit_s, 1),
         "n_candidates": int(det.n_candidates_),
         "sigma_min": [float(v) for v in sm] if isinstance(sm, tuple | list) else float(sm),
@@ -136,6 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", nargs="+", type=int, default=[0])
     ap.add_argument("--folds", nargs="+", type=int, default=[0, 1, 2])
     ap.add_argument("--floors", nargs="+", default=["scalar", "unit"])
+    ap.add_argument("--max-subset-size", type=int, help="search subsets of at most this many")
     ap.add_argument("--out", type=Path)
     ap.add_argument("--table", nargs="+", type=Path, help="print the table of these files")
     args = ap.parse_args(argv)
@@ -148,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
         ds = simulate_wiping(460, seed=seed, scenario=args.scenario, dims=6)
         for fold in args.folds:
             for name in args.floors:
-                row = measure(ds, args.scenario, seed, fold, name)
+                row = measure(ds, args.scenario, seed, fold, name, args.max_subset_size)
                 append_row(args.out, row)
                 print(f"seed {seed} fold {fold} {name}: fit {row['fit_s']} s", file=sys.stderr)
     return 0
