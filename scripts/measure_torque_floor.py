@@ -22,7 +22,7 @@ channels (the rows' floor then reads ``... subsets<=K``).  Each fit is
 scored on its test fold by Alg. 7 (window ``len(s)``).  One JSON
 line per (seed, fold, floor) goes to ``--out`` with the per-class TP / FP /
 FN counts, the floors, the fit time and the dimensions of every shapelet;
-``--table`` prints, per floor, class-averaged precision / recall of the
+``--table`` prints, per scenario and floor, class-averaged precision / recall of the
 counts summed over each seed's folds, their mean over the seeds and the fit
 time, over the (seed, fold) pairs that every floor has.
 
@@ -108,13 +108,18 @@ def _average(counts: dict[str, list[int]]) -> tuple[float, float]:
 
 
 def table(rows: list[dict]) -> None:
-    """Print per floor the per-seed and mean class-averaged precision / recall."""
+    """Print per scenario and floor the per-seed and mean class-averaged precision / recall."""
+    for scenario in sorted({row["scenario"] for row in rows}):
+        _scenario_table(scenario, [row for row in rows if row["scenario"] == scenario])
+
+
+def _scenario_table(scenario: str, rows: list[dict]) -> None:
     by_pair: dict[tuple, dict[str, dict]] = defaultdict(dict)
     for row in rows:
-        by_pair[(row["scenario"], row["seed"], row["fold"])][row["floor"]] = row
+        by_pair[(row["seed"], row["fold"])][row["floor"]] = row
     names = sorted({row["floor"] for row in rows})
     pairs = [v for v in by_pair.values() if len(v) == len(names)]
-    print(f"{len(pairs)} (seed, fold) pairs with every floor of {names}")
+    print(f"{scenario}: {len(pairs)} (seed, fold) pairs with every floor of {names}")
     for name in names:
         per_seed: dict[int, dict] = defaultdict(lambda: defaultdict(lambda: [0, 0, 0]))
         for v in pairs:
@@ -128,7 +133,7 @@ def table(rows: list[dict]) -> None:
         fit = [v[name]["fit_s"] for v in pairs]
         seeds = ", ".join(f"{s}: {p:.3f} / {r:.3f}" for s, (p, r) in scores.items())
         print(
-            f"{name:>10}: mean over seeds {mp:.3f} / {mr:.3f}; fit {min(fit):.0f}-{max(fit):.0f} s "
+            f"{name:>22}: mean over seeds {mp:.3f} / {mr:.3f}; fit {min(fit):.0f}-{max(fit):.0f} s "
             f"(mean {sum(fit) / len(fit):.0f}); per seed {seeds}"
         )
 
