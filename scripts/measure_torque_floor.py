@@ -46,7 +46,7 @@ from _jsonl import append_row, read_rows
 from numpy.lib.stride_tricks import sliding_window_view
 
 from mtshapelets import ShapeletEventDetector
-from mtshapelets.evaluation.metrics import _evaluate
+from mtshapelets.evaluation.metrics import ClassMetrics, _evaluate, average_metrics
 from mtshapelets.evaluation.splits import kfold_indices
 from mtshapelets.simulation import simulate_wiping
 
@@ -102,9 +102,10 @@ def measure(ds, scenario: str, seed: int, fold: int, name: str, max_subset: int 
 
 
 def _average(counts: dict[str, list[int]]) -> tuple[float, float]:
-    p = [tp / (tp + fp) if tp + fp else 0.0 for tp, fp, _ in counts.values()]
-    r = [tp / (tp + fn) if tp + fn else 0.0 for tp, _, fn in counts.values()]
-    return sum(p) / len(p), sum(r) / len(r)
+    """Class-averaged precision / recall of summed counts, as Table I averages them."""
+    classes = [ClassMetrics(c, tp, fp, fn, 0, 0, 25.0) for c, (tp, fp, fn) in counts.items()]
+    avg = average_metrics(classes)
+    return avg["precision"], avg["recall"]
 
 
 def table(rows: list[dict]) -> None:
