@@ -1,9 +1,9 @@
-r"""Floors for the torque channels of the 6-D wrench (docs/decisions/hard-scenario.md).
+r"""Floors for the torque channels of the 6-D wrench (docs/decisions/torque-floor.md).
 
 The default learner on ``simulate_wiping(460, seed, scenario, dims=6)``,
 per fold of ``kfold_indices(460, 10, seed=0)``, with ``sigma_min`` chosen
 per fold from the training episodes without labels (windows of the
-shortest candidate length, 16 samples), three ways:
+shortest candidate length, 16 samples), by the library's own estimates:
 
 * ``scalar``: ``sigma_min=None``, the one estimate of today (the largest
   window std of any channel, which is a force);
@@ -43,32 +43,34 @@ from pathlib import Path
 
 import numpy as np
 from _jsonl import append_row, read_rows
-from numpy.lib.stride_tricks import sliding_window_view
 
 from mtshapelets import ShapeletEventDetector
-from mtshapelets.evaluation.metrics import ClassMetrics, _evaluate, average_metrics
+from mtshapelets._search import fit_lengths, per_channel_estimate, resolve_sigma_min
+from mtshapelets.evaluation.metrics import ClassMetrics, _score, average_metrics
 from mtshapelets.evaluation.splits import kfold_indices
 from mtshapelets.simulation import simulate_wiping
 
-#: the shortest candidate length of the default sl_max 50, n_lengths 3
-WINDOW = 16
 
+def floors(name: str, empty: list[np.ndarray], length: int) -> list[float] | None:
+    """Return ``sigma_min`` of floor ``name`` from the episodes without labels.
 
-def floors(name: str, empty: list[np.ndarray]) -> list[float] | None:
-    """Return ``sigma_min`` of floor ``name`` from the episodes without labels."""
+    The library's own estimates over windows of ``length`` samples: that of
+    ``sigma_min=None`` (over all channels, the forces' or the torques'
+    alone) and the ``"per-channel"`` floors.
+    """
     if name == "scalar":
         return None
-    # per episode and channel, the largest std of a window of WINDOW samples
-    maxima = np.array(
-        [sliding_window_view(e, WINDOW, axis=0).std(axis=-1).max(axis=0) for e in empty]
-    )
-    tops = maxima.max(axis=0)
+    free = [frozenset()] * len(empty)
+
+    def largest(channels: slice) -> float:
+        return float(resolve_sigma_min(None, [e[:, channels] for e in empty], free, length))
+
     if name == "unit":
-        return [float(tops[:3].max())] * 3 + [float(tops[3:].max())] * 3
-    s = float(tops.max())
+        return [largest(slice(0, 3))] * 3 + [largest(slice(3, 6))] * 3
+    s = largest(slice(0, 6))
     if name == "scaled":
-        robust = np.median(maxima, axis=0)
-        ratio = float(robust[3:].max() / robust[:3].max())
+        robust = per_channel_estimate(empty, length)
+        ratio = max(robust[3:]) / max(robust[:3])
     else:
         ratio = float(name.split(":", 1)[1])
     return [s] * 3 + [ratio * s] * 3
@@ -79,14 +81,15 @@ def measure(ds, scenario: str, seed: int, fold: int, name: str, max_subset: int 
     train, test = kfold_indices(len(ds), 10, 0)[fold]
     trd, ted = ds.subset(train), ds.subset(test)
     empty = [s for s, lab in zip(trd.series, trd.labels, strict=True) if not lab]
+    default = ShapeletEventDetector()
+    shortest = fit_lengths(default.sl_max, default.n_lengths, trd.series)[0]
     det = ShapeletEventDetector(
-        method="default", sigma_min=floors(name, empty), max_subset_size=max_subset
+        method="default", sigma_min=floors(name, empty, shortest), max_subset_size=max_subset
     )
     t0 = time.perf_counter()
     det.fit(trd.series, trd.labels, rate=ds.rate)
     fit_s = time.perf_counter() - t0
-    windows = {c: det.shapelets_[c].length for c in det.classes_}
-    r = _evaluate([det.detect(x) for x in ted.series], ted, windows)
+    r = _score(det, ted)
     sm = det.sigma_min_
     return {
         "scenario": scenario,
