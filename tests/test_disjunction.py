@@ -210,7 +210,7 @@ def test_evaluation_matches_a_union_within_its_longest_shapelet():
         def detect(self, series):
             return [Event("hit", 80, 0.0)]
 
-    ds = Dataset([Episode(np.zeros((200, 1)), events={"hit": [50]})], dim_names=None, rate=25.0)
+    ds = Dataset([Episode(np.zeros((200, 1)), events={"hit": [50]})], rate=25.0)
     m = evaluate_detector(Union((long_,)), ds).classes["hit"]
     assert (m.tp, m.fp, m.fn) == (1, 0, 0)  # 30 samples off: inside 40, outside 16
     assert event_counts(Union((long_,)), ds) == {"hit": [1, 0, 0]}
@@ -224,7 +224,7 @@ def test_report_figures_say_a_union_is_drawn_by_its_first_shapelet(two, tmp_path
     from mtshapelets.report.figures import FigureJob, make_figures
 
     det, series, times = two
-    ds = Dataset([Episode(x, events=t) for x, t in zip(series, times, strict=True)], dim_names=None)
+    ds = Dataset([Episode(x, events=t) for x, t in zip(series, times, strict=True)])
     job = FigureJob(ds, det, tmp_path, None, 50, {"shapelets", "detections"})
     figs = {f.key: f for f in make_figures(job)}
     shown = "Classes with several shapelets (hit) show their first."

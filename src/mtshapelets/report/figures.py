@@ -152,9 +152,10 @@ def _detections(job: FigureJob, progress: _Progress) -> list[Figure]:
             f"{name}: the shapelet at each match, the clipped distance profile, δ, "
             "detected (solid) and labelled (dashed) times."
         )
-        if _n_further(job, c):
+        further = _n_further(job, c)
+        if further:
             caption += (
-                f" The first of the class's {_n_further(job, c) + 1} shapelets alone;"
+                f" The first of the class's {further + 1} shapelets alone;"
                 " the model detects their union."
             )
         out.append(Figure(f"detection_{c}", "detections", rel, c, caption))
