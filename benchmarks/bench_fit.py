@@ -459,6 +459,33 @@ def run_fit6d(
     return {"figures": figures, "rows": rows}
 
 
+def _isolated_cv(
+    data: DataRef,
+    params: dict[str, Any],
+    folds: int,
+    timeout: float | None,
+    mem_limit_mb: float | None,
+    label: str,
+) -> tuple[Any, dict[str, Any]]:
+    """Run ``cv_case`` in a fresh process; return its result and the benchmark's figures."""
+    res = run_isolated(
+        "benchmarks.bench_fit:cv_case",
+        (data.to_dict(), params),
+        {"folds": folds},
+        timeout=timeout,
+        mem_limit_mb=mem_limit_mb,
+        label=label,
+    )
+    figures: dict[str, Any] = {
+        "data": data.to_dict(),
+        "params": params,
+        "status": res.status,
+        "folds": folds,
+        "peak_rss_mb": res.peak_rss_mb,
+    }
+    return res, figures
+
+
 def run_cv(
     quick: bool,
     data: DataRef,
@@ -474,23 +501,8 @@ def run_cv(
         f"cv: {folds}-fold cross-validation in a fresh process"
         + (f" (limit {timeout:.0f} s)" if timeout else "")
     )
-    res = run_isolated(
-        "benchmarks.bench_fit:cv_case",
-        (data.to_dict(), params),
-        {"folds": folds},
-        timeout=timeout,
-        mem_limit_mb=mem_limit_mb,
-        label="cv",
-    )
-    tag = _tag(data)
-    figures: dict[str, Any] = {
-        "data": data.to_dict(),
-        "params": params,
-        "status": res.status,
-        "folds": folds,
-        "peak_rss_mb": res.peak_rss_mb,
-    }
-    what = f"{folds}-fold cross-validation{tag}"
+    res, figures = _isolated_cv(data, params, folds, timeout, mem_limit_mb, "cv")
+    what = f"{folds}-fold cross-validation{_tag(data)}"
     if not res.ok:
         figures["error"] = res.error or res.describe()
         return {
@@ -548,21 +560,7 @@ def run_cv_tune(
     params = {**learning_params(quick), "tune": "auto"}
     folds = 3 if quick else 10
     log(f"cv-tune: nested {folds}-fold cross-validation with tune='auto' in a fresh process")
-    res = run_isolated(
-        "benchmarks.bench_fit:cv_case",
-        (data.to_dict(), params),
-        {"folds": folds},
-        timeout=timeout,
-        mem_limit_mb=mem_limit_mb,
-        label="cv-tune",
-    )
-    figures: dict[str, Any] = {
-        "data": data.to_dict(),
-        "params": params,
-        "status": res.status,
-        "folds": folds,
-        "peak_rss_mb": res.peak_rss_mb,
-    }
+    res, figures = _isolated_cv(data, params, folds, timeout, mem_limit_mb, "cv-tune")
     what = f"{folds}-fold evaluate --tune{_tag(data)}"
     target = f"<= {TARGET_CV_TUNE_S:g} s"
     if not res.ok:
