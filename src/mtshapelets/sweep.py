@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from mtshapelets._params import param
 from mtshapelets.evaluation.crossval import CrossValidationResult, FoldResult, _run_fold, _shown
 from mtshapelets.evaluation.metrics import check_event_times
 from mtshapelets.evaluation.splits import kfold_indices
@@ -89,8 +90,6 @@ def canonical_name(name: str) -> str:
 
 def _convert(name: str, text: str) -> Any:
     """One swept value, parsed as its command-line option is (the parameter table's domain)."""
-    from mtshapelets._params import param
-
     t = text.strip()
     if name == "sigma_min" and t.lower() in ("none", "auto", "estimate"):
         return None
