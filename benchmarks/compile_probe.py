@@ -31,9 +31,9 @@ def _read_only(a: np.ndarray) -> np.ndarray:
 
 def _work(series: list[np.ndarray], labels: list[frozenset[str]]) -> None:
     from mtshapelets._warmup import _use
-    from mtshapelets.candidates import extrema_indices
     from mtshapelets.distance import znorm
-    from mtshapelets.threshold import train_threshold
+    from mtshapelets.learning.candidates import extrema_indices
+    from mtshapelets.learning.thresholds import train_threshold
 
     _use(series, labels).transform(series[:2])
     znorm(series[0][:, 0], 0.1)

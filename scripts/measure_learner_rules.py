@@ -43,9 +43,9 @@ from _jsonl import read_rows, timed_row
 
 from mtshapelets import ShapeletEventDetector
 from mtshapelets._bank import SeriesBank
-from mtshapelets._rules import fit_caps
 from mtshapelets.evaluation.metrics import EvaluationResult, _score
 from mtshapelets.evaluation.splits import kfold_indices
+from mtshapelets.learning.rules import fit_caps
 from mtshapelets.simulation import simulate_wiping
 
 #: (selection, detection used for counting) of the models fitted per fold, by name

@@ -41,9 +41,9 @@ from mtshapelets._bank import SeriesBank, znorm_candidates
 from mtshapelets.detection import apply_cap, minima_order, relative_minima
 from mtshapelets.evaluation.metrics import EvaluationResult, _evaluate
 from mtshapelets.evaluation.splits import kfold_indices
+from mtshapelets.learning.thresholds import train_threshold
 from mtshapelets.shapelet import Event, Shapelet
 from mtshapelets.simulation import simulate_wiping
-from mtshapelets.threshold import train_threshold
 
 
 def resampled(values: np.ndarray, factor: float) -> np.ndarray:

@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 from _jsonl import append_row, read_rows
 
-from mtshapelets import _supervision
 from mtshapelets.evaluation import cross_validate
+from mtshapelets.learning import timestamps
 from mtshapelets.simulation import simulate_wiping
 
 #: what is measured: the two supervisions, and ``timestamps+extrema``: time-stamp
@@ -38,18 +38,18 @@ SUPERVISION = ("presence", "timestamps", "timestamps+extrema")
 def _run(scenario: str, seed: int, supervision: str) -> dict:
     ds = simulate_wiping(460, seed=seed, scenario=scenario)
     t0 = time.perf_counter()
-    build = _supervision.Stamps.build
+    build = timestamps.Stamps.build
     if supervision == "timestamps+extrema":
 
         def both(cls, events, classes):
             return dataclasses.replace(build(events, classes), extrema=True)
 
-        _supervision.Stamps.build = classmethod(both)  # type: ignore[method-assign]
+        timestamps.Stamps.build = classmethod(both)  # type: ignore[method-assign]
     try:
         sup = supervision.removesuffix("+extrema")
         cv = cross_validate(ds, {"supervision": sup}, folds=10, seed=0)
     finally:
-        _supervision.Stamps.build = build  # type: ignore[method-assign]
+        timestamps.Stamps.build = build  # type: ignore[method-assign]
     avg = cv.average
     classes = {c: [m.precision, m.recall] for c, m in cv.classes.items()}
     worst = min(min(v for v in pr if v is not None) for pr in classes.values())

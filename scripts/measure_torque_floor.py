@@ -45,9 +45,9 @@ import numpy as np
 from _jsonl import append_row, read_rows
 
 from mtshapelets import ShapeletEventDetector
-from mtshapelets._search import fit_lengths, per_channel_estimate, resolve_sigma_min
 from mtshapelets.evaluation.metrics import ClassMetrics, _score, average_metrics
 from mtshapelets.evaluation.splits import kfold_indices
+from mtshapelets.learning.lengths import fit_lengths, per_channel_estimate, resolve_sigma_min
 from mtshapelets.simulation import simulate_wiping
 
 

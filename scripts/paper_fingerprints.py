@@ -22,8 +22,10 @@ scripts/paper_fingerprints.py`` to compare against it (exit 1 on a change);
 ``tests/test_paper_exact.py`` runs the comparison in the suite.
 
 The simulated data, and so every model, depend on the last bits of numpy's
-and scipy's floating point: the reference holds the versions it was recorded
-under (``environment``), and a comparison under other versions says so and
+and scipy's floating point, and the reduction kernels on the CPU that numba
+compiles them for (the vector width changes the order of additions): the
+reference holds the versions and the host CPU it was recorded under
+(``environment``), and a comparison under another environment says so and
 is not made.  After an upgrade, record the reference again *with the code
 before the change under test* (``git worktree add`` of that commit, then
 ``PYTHONPATH=<worktree>/src python scripts/paper_fingerprints.py --write``).
@@ -51,10 +53,12 @@ PAPER = {"method": "paper"}
 
 
 def model_hash(det: Any) -> str:
-    """SHA-256 of a fitted detector's model JSON without the run-dependent fields."""
+    """SHA-256 of a fitted detector's model JSON without the run-dependent fields (times)."""
     data = det.to_dict()
     data.pop("library_version", None)
     data["training"].pop("fit_seconds", None)
+    for score in (data.get("tuning") or {}).get("scores", []):
+        score.pop("seconds", None)  # a tuned model's inner fits, timed
     text = json.dumps(data, sort_keys=True, allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -111,6 +115,7 @@ def fingerprints(extra: dict[str, Any] | None = None) -> dict[str, Any]:
 
 def environment() -> dict[str, str]:
     """Return the versions that the fingerprints depend on."""
+    import llvmlite.binding
     import numba
     import numpy
     import scipy
@@ -120,6 +125,9 @@ def environment() -> dict[str, str]:
         "numpy": numpy.__version__,
         "scipy": scipy.__version__,
         "numba": numba.__version__,
+        # the reduction kernels are vectorised for the host CPU (NJIT_REDUCE_FLAGS):
+        # their last bits, and so a near-tie of two candidates, depend on it
+        "cpu": llvmlite.binding.get_host_cpu_name(),
     }
 
 

@@ -8,7 +8,9 @@ import pytest
 import mtshapelets as mts
 from mtshapelets import _bank
 from mtshapelets._bank import SeriesBank
-from mtshapelets._search import MatchRule, SearchParams, candidate_lengths, search
+from mtshapelets.learning.lengths import candidate_lengths
+from mtshapelets.learning.search import search
+from mtshapelets.learning.state import MatchRule, SearchParams
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,12 @@ import mtshapelets as mts
 import naive
 from conftest import random_series
 from mtshapelets._bank import SeriesBank
-from mtshapelets.candidates import bank_extrema, class_candidates, extrema_indices, leader_cluster
+from mtshapelets.learning.candidates import (
+    bank_extrema,
+    class_candidates,
+    extrema_indices,
+    leader_cluster,
+)
 
 
 @pytest.mark.twin
@@ -227,7 +232,7 @@ def test_window_sum_adds_each_cell_as_the_plain_loop(rng):
 
 def _subset_by_subset(bank, positives, subsets, length, extrema, d_max, euclid):
     """The plain route: candidates and clustering of each subset on its own."""
-    from mtshapelets.candidates import cluster_sets
+    from mtshapelets.learning.candidates import cluster_sets
 
     out = []
     for dims in subsets:
@@ -245,8 +250,8 @@ def test_subsets_clustered_together_match_one_at_a_time(rng, metric):
     # candidates, in the same order, as clustering each subset on its own;
     # near-flat and constant channels (one giant cluster), lengths 1-9,
     # with and without extrema, d_max small (many clusters) to large (one)
-    from mtshapelets._search import dimension_subsets
-    from mtshapelets.candidates import cluster_subsets
+    from mtshapelets.learning.candidates import cluster_subsets
+    from mtshapelets.learning.lengths import dimension_subsets
 
     euclid = metric == "euclidean"
     for _ in range(naive.rounds(2)):
@@ -280,8 +285,8 @@ def test_subsets_clustered_together_fall_back_when_the_buffer_is_short(rng):
     # kernel's buffer; that class is then clustered subset by subset, with
     # the same result
     from mtshapelets._kernels import cluster as kc
-    from mtshapelets._search import dimension_subsets
-    from mtshapelets.candidates import cluster_subsets
+    from mtshapelets.learning.candidates import cluster_subsets
+    from mtshapelets.learning.lengths import dimension_subsets
 
     series = [rng.normal(size=(60, 2)) for _ in range(3)]
     bank = SeriesBank(series, 0.3)

@@ -110,7 +110,7 @@ def test_predict_and_transform_agree(toy, fitted):
 
 def test_learned_shapelet_is_best_by_information_gain(toy, fitted):
     """No candidate of the winning (dims, length) beats the learned shapelet."""
-    from mtshapelets.threshold import train_threshold
+    from mtshapelets.learning.thresholds import train_threshold
 
     series, labels, _ = toy
     s = fitted.shapelets_["dip"]
@@ -324,12 +324,13 @@ def test_model_equals_exhaustive_selection_without_gain_pruning(toy, metric, pru
     40 series: the probe cascade runs, with the scouted floor when clustering
     (``both``) and with the streamed floor without it (``extrema``).
     """
-    from mtshapelets._search import _PROBE_MIN, dimension_subsets
-    from mtshapelets.candidates import bank_extrema, class_candidates, cluster_sets
-    from mtshapelets.threshold import train_threshold
+    from mtshapelets.learning.candidates import bank_extrema, class_candidates, cluster_sets
+    from mtshapelets.learning.distances import PROBE_MIN
+    from mtshapelets.learning.lengths import dimension_subsets
+    from mtshapelets.learning.thresholds import train_threshold
 
     series, labels, _ = toy
-    assert len(series) >= _PROBE_MIN
+    assert len(series) >= PROBE_MIN
     fitted = mts.ShapeletEventDetector(**PARAMS, metric=metric, pruning=pruning).fit(series, labels)
     euclid = metric == "euclidean"
     bank = SeriesBank(series, fitted.sigma_min_)

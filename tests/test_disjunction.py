@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 
 from mtshapelets import ShapeletEventDetector
-from mtshapelets._disjunction import union_events, union_gap
-from mtshapelets.detection import detect_shapelet
+from mtshapelets.detection import detect_shapelet, union_events, union_gap
 from mtshapelets.errors import ModelError
 from mtshapelets.model_io import model_from_dict
 from mtshapelets.shapelet import Event, Shapelet
@@ -196,9 +195,9 @@ def test_a_shapelet_of_another_label_in_the_union_is_refused():
 
 def test_evaluation_matches_a_union_within_its_longest_shapelet():
     """Alg. 7's len(s) for a class of several shapelets is the longest one's."""
-    from mtshapelets._tuning import event_counts
     from mtshapelets.dataset import Dataset, Episode
     from mtshapelets.evaluation import evaluate_detector
+    from mtshapelets.learning.tuning import event_counts
 
     short, long_ = (Shapelet("hit", np.zeros((n, 1)), (0,), 1.0, 1.0, 0.0) for n in (16, 40))
 

@@ -8,14 +8,9 @@ import pytest
 
 import mtshapelets as mts
 from mtshapelets._bank import SeriesBank
-from mtshapelets._search import (
-    SearchParams,
-    candidate_lengths,
-    dimension_subsets,
-    merge_results,
-    search,
-    task_groups,
-)
+from mtshapelets.learning.lengths import candidate_lengths, dimension_subsets
+from mtshapelets.learning.search import merge_results, search, task_groups
+from mtshapelets.learning.state import SearchParams
 
 #: the tasks split the gain search (``selection="count"`` runs as one search)
 PARAMS = {"sl_max": 30, "n_lengths": 2, "w_ext": 10, "method": "paper"}

@@ -7,9 +7,9 @@ import pandas as pd
 import pytest
 
 import mtshapelets as mts
-from mtshapelets._validation import refuse_ndarray_3d
 from mtshapelets.errors import DataError, LayoutError
 from mtshapelets.io.layouts import label_set
+from mtshapelets.learning.checks import refuse_ndarray_3d
 
 
 # ------------------------------------------------------------------ labels

@@ -11,10 +11,11 @@ import naive
 from mtshapelets import ShapeletEventDetector
 from mtshapelets._bank import SeriesBank
 from mtshapelets._kernels.matches import excursion_offsets, minima_offsets
-from mtshapelets._rules import METHODS
-from mtshapelets._search import MatchRule, _count_score, match_counts
 from mtshapelets.detection import apply_cap, detect_shapelet, merge_gap
 from mtshapelets.errors import ModelError
+from mtshapelets.learning.rules import METHODS
+from mtshapelets.learning.selection import _count_score, match_counts
+from mtshapelets.learning.state import MatchRule
 from mtshapelets.model_io import model_from_dict
 from mtshapelets.shapelet import Event, Shapelet
 from mtshapelets.streaming import StreamingDetector, StreamRules

@@ -10,7 +10,7 @@ import pytest
 import naive
 from mtshapelets import ShapeletEventDetector
 from mtshapelets._bank import SeriesBank
-from mtshapelets._discrimination import nearest_class, pair_gain, pool_distances
+from mtshapelets.learning.nearest import nearest_class, pair_gain, pool_distances
 from mtshapelets.model_io import model_from_dict
 from mtshapelets.shapelet import Shapelet
 

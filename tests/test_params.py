@@ -20,12 +20,12 @@ import pytest
 
 import mtshapelets as mts
 from mtshapelets._bank import METRICS
-from mtshapelets._params import PARAMS, param, params_markdown, validate_params
-from mtshapelets.candidates import PRUNING
+from mtshapelets._params import GROUPS, PARAMS, param, params_markdown, validate_params
 from mtshapelets.cli import main
 from mtshapelets.cli._params import add_learning_arguments, learning_params
 from mtshapelets.errors import ModelError
 from mtshapelets.io import save_db_csv
+from mtshapelets.learning.candidates import PRUNING
 from mtshapelets.model_io import model_from_dict
 from toydata import bump_pairs
 
@@ -59,6 +59,21 @@ def test_docstring_lists_every_parameter_with_its_default():
         p.name: f'"{p.default}"' if isinstance(p.default, str) else repr(p.default) for p in PARAMS
     }
     assert dict(listed) == shown
+
+
+def test_docstring_and_docs_group_the_parameters_alike():
+    doc = mts.ShapeletEventDetector.__doc__
+    section = doc.split("Parameters\n    ----------\n")[1].split("Attributes\n")[0]
+    listed = re.findall(r"^    (\w+) : ", section, flags=re.M)
+    grouped = [name for _, names in GROUPS for name in names]
+    assert listed == grouped
+    assert sorted(grouped) == sorted(p.name for p in PARAMS)
+    table = params_markdown().splitlines()
+    heads = [k for k, row in enumerate(table) if row.startswith("| **")]
+    assert [table[k].split("**")[1] for k in heads] == [title for title, _ in GROUPS]
+    for k, (_, names) in zip(heads, GROUPS, strict=True):
+        rows = table[k + 1 : k + 1 + len(names)]
+        assert [re.match(r"\| `(\w+)`", r).group(1) for r in rows] == list(names)
 
 
 def test_choices_are_the_codes_choices():

@@ -8,6 +8,7 @@ import pytest
 
 from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.detector import ShapeletEventDetector
+from mtshapelets.learning.thresholds import train_threshold
 from mtshapelets.plotting import (
     channel_colors,
     place_shapelet,
@@ -17,7 +18,6 @@ from mtshapelets.plotting import (
     plot_threshold,
     threshold_curves,
 )
-from mtshapelets.threshold import train_threshold
 from toydata import toy_dataset
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -235,7 +235,8 @@ def test_core_never_imports_matplotlib_and_plotting_leaves_its_state_alone():
     code = """
 import sys
 import mtshapelets as mts
-from mtshapelets import detector, distance, detection, evaluation, threshold, streaming
+from mtshapelets import detector, distance, detection, evaluation, streaming
+from mtshapelets.learning import pipeline, thresholds
 mts.ShapeletEventDetector
 assert "matplotlib" not in sys.modules, "core imported matplotlib"
 import matplotlib

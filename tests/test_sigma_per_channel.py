@@ -13,10 +13,10 @@ from conftest import random_series
 from mtshapelets import ShapeletEventDetector
 from mtshapelets._bank import kernel_floor
 from mtshapelets._params import param
-from mtshapelets._search import per_channel_estimate, resolve_sigma_min
 from mtshapelets.detection import detect_shapelet
 from mtshapelets.distance import bmd_matrix, distance_profile
 from mtshapelets.errors import DataError, ModelError
+from mtshapelets.learning.lengths import per_channel_estimate, resolve_sigma_min
 from mtshapelets.plotting.detection import place_shapelet
 from mtshapelets.shapelet import Shapelet
 from mtshapelets.streaming import StreamingDetector

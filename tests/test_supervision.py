@@ -10,14 +10,14 @@ import pytest
 from mtshapelets import Dataset, Episode, ShapeletEventDetector
 from mtshapelets._bank import SeriesBank
 from mtshapelets._kernels.matches import matched_count
-from mtshapelets._search import MatchRule
-from mtshapelets._supervision import Stamps, check_events, place_f1, place_matches
 from mtshapelets.cli import main
 from mtshapelets.detection import apply_cap, detect_shapelet
 from mtshapelets.errors import DataError
 from mtshapelets.evaluation import cross_validate
 from mtshapelets.evaluation.matching import match_events
 from mtshapelets.io import save_db_csv
+from mtshapelets.learning.state import MatchRule
+from mtshapelets.learning.timestamps import Stamps, check_events, place_f1, place_matches
 from mtshapelets.model_io import model_from_dict
 from mtshapelets.shapelet import Shapelet
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import naive
-from mtshapelets.threshold import information_gain, train_threshold
+from mtshapelets.learning.thresholds import information_gain, train_threshold
 
 
 def test_separable_threshold_lies_between_classes_with_full_gain():

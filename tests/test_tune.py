@@ -11,16 +11,16 @@ import pytest
 
 import mtshapelets as mts
 from mtshapelets._params import TuneGrid, to_samples, tune_points, validate_params
-from mtshapelets._tuning import (
+from mtshapelets.cli.main import main
+from mtshapelets.evaluation import cross_validate, evaluate_detector
+from mtshapelets.io import save_db_csv
+from mtshapelets.learning.tuning import (
     best_point,
     class_scores,
     event_counts,
     needs_dataset,
     stratified_folds,
 )
-from mtshapelets.cli.main import main
-from mtshapelets.evaluation import cross_validate, evaluate_detector
-from mtshapelets.io import save_db_csv
 from toydata import toy_dataset
 
 ROOT = Path(__file__).resolve().parents[1]

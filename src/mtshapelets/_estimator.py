@@ -1,8 +1,14 @@
-"""The scikit-learn estimator contract, without depending on scikit-learn."""
+"""The scikit-learn estimator contract, without depending on scikit-learn.
+
+The pieces that need scikit-learn itself (its tags, its ``NotFittedError``)
+import it inside the function that needs them, only when scikit-learn is
+available (and, for the error, already loaded): it is not a dependency.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import inspect
 import sys
 from collections.abc import Iterator
@@ -55,8 +61,6 @@ class ParamsMixin:
         >>> ShapeletEventDetector().__sklearn_tags__().requires_fit
         True
         """
-        from mtshapelets._sklearn_compat import detector_tags
-
         return detector_tags()
 
 
@@ -88,10 +92,33 @@ def not_fitted_error(message: str) -> NotFittedError:
     True
     """
     if "sklearn.exceptions" in sys.modules:
-        from mtshapelets._sklearn_compat import SklearnNotFittedError
-
-        return SklearnNotFittedError(message)
+        return sklearn_not_fitted_error()(message)
     return NotFittedError(message)
+
+
+@functools.cache
+def sklearn_not_fitted_error() -> type[NotFittedError]:
+    """:class:`mtshapelets.NotFittedError` that is also scikit-learn's ``NotFittedError``.
+
+    Built once, on first use (it needs scikit-learn).
+
+    Examples
+    --------
+    >>> from sklearn.exceptions import NotFittedError as SklearnNotFitted
+    >>> cls = sklearn_not_fitted_error()
+    >>> issubclass(cls, SklearnNotFitted) and issubclass(cls, NotFittedError)
+    True
+    """
+    from sklearn.exceptions import NotFittedError as SklearnNotFitted
+
+    return type(
+        "SklearnNotFittedError",
+        (NotFittedError, SklearnNotFitted),
+        {
+            "__doc__": "mtshapelets' NotFittedError that is also scikit-learn's.",
+            "__module__": __name__,
+        },
+    )
 
 
 def check_is_fitted(estimator: object, attribute: str) -> None:
@@ -149,3 +176,37 @@ def joblib_tasks() -> int:
     if type(backend).__name__ == "LokyBackend" and n_jobs is None:
         return 1  # nothing configured
     return max(2, 2 * int(backend.effective_n_jobs(n_jobs)))
+
+
+def detector_tags() -> Any:
+    """Return the scikit-learn tags of :class:`~mtshapelets.ShapeletEventDetector`.
+
+    ``X`` is a list of variable-length ``(n_i, D)`` series, neither a 2-D
+    feature matrix nor a 3-D array, so every input tag is off (scikit-learn's
+    generic checks, which feed 2-D matrices, then skip the estimator); ``y`` is
+    required and is a sequence of label *sets*, one per series (several binary
+    outputs).  Not a classifier in scikit-learn's sense: ``predict`` returns
+    sets, not the label-indicator matrix a scorer expects.
+
+    Examples
+    --------
+    >>> tags = detector_tags()
+    >>> tags.requires_fit, tags.input_tags.two_d_array, tags.target_tags.required
+    (True, False, True)
+    """
+    from sklearn.utils import InputTags, Tags, TargetTags, TransformerTags
+
+    return Tags(
+        estimator_type=None,
+        target_tags=TargetTags(
+            required=True,
+            one_d_labels=False,
+            two_d_labels=False,
+            multi_output=True,
+            single_output=False,
+        ),
+        transformer_tags=TransformerTags(preserves_dtype=[]),
+        input_tags=InputTags(two_d_array=False, allow_nan=False),
+        requires_fit=True,
+        non_deterministic=False,
+    )

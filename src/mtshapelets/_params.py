@@ -857,27 +857,87 @@ def _md(text: str) -> str:
     return text.replace("|", "\\|")
 
 
+#: the estimator's parameters in four groups, as its docstring and
+#: ``docs/formats.md`` show them: every name of :data:`PARAMS` in one group
+GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    (
+        "the paper's",
+        (
+            "sl_max",
+            "n_lengths",
+            "d_max",
+            "sigma_min",
+            "w_ext",
+            "pruning",
+            "metric",
+            "minima_window",
+            "tie_density",
+            "max_subset_size",
+        ),
+    ),
+    (
+        "the default learner's rules (overrides of the method's)",
+        (
+            "method",
+            "selection",
+            "detection",
+            "count_cap",
+            "merge_window",
+            "gain_slack",
+            "pool_size",
+            "max_shapelets",
+        ),
+    ),
+    ("supervision and tuning", ("supervision", "tune", "tune_folds")),
+    ("execution", ("n_jobs",)),
+)
+
+
+def grouped_params() -> list[tuple[str, list[Param]]]:
+    """Return :data:`PARAMS` by :data:`GROUPS`; raise if a parameter is in none or two.
+
+    Examples
+    --------
+    >>> [(title, len(ps)) for title, ps in grouped_params()][-1]
+    ('execution', 1)
+    """
+    by_name = {p.name: p for p in PARAMS}
+    names = [n for _, group in GROUPS for n in group]
+    if sorted(names) != sorted(by_name):
+        raise AssertionError(f"GROUPS must hold every parameter once: {sorted(names)}")
+    return [(title, [by_name[n] for n in group]) for title, group in GROUPS]
+
+
 def params_markdown() -> str:
     """Return the Markdown table of :data:`PARAMS` that ``docs/formats.md`` holds.
+
+    One row per parameter, under a row that names its group (:data:`GROUPS`).
 
     Examples
     --------
     >>> params_markdown().splitlines()[0]
     '| key | type | default | CLI flag | meaning |'
+    >>> params_markdown().splitlines()[2]
+    "| **the paper's** | | | | |"
     """
     rows = [
         "| key | type | default | CLI flag | meaning |",
         "|---|---|---|---|---|",
     ]
-    for p in PARAMS:
-        flag = f"`{p.flag}`" if p.flag else "—"
-        note = ""
-        if p.omit_default:
-            absent = "the default" if p.legacy is None else f"`{json.dumps(p.legacy)}`"
-            note = f" (written only when not {absent}"
-            note += "; a file without it means it)" if p.legacy is not None else ")"
-        rows.append(
-            f"| `{p.key}` | {p.domain.describe()} | `{json.dumps(p.default)}` | {flag} "
-            f"| {_md(p.help)}{note} |"
-        )
+    for title, group in grouped_params():
+        rows.append(f"| **{title}** | | | | |")
+        rows.extend(_markdown_row(p) for p in group)
     return "\n".join(rows)
+
+
+def _markdown_row(p: Param) -> str:
+    flag = f"`{p.flag}`" if p.flag else "—"
+    note = ""
+    if p.omit_default:
+        absent = "the default" if p.legacy is None else f"`{json.dumps(p.legacy)}`"
+        note = f" (written only when not {absent}"
+        note += "; a file without it means it)" if p.legacy is not None else ")"
+    return (
+        f"| `{p.key}` | {p.domain.describe()} | `{json.dumps(p.default)}` | {flag} "
+        f"| {_md(p.help)}{note} |"
+    )

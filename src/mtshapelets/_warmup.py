@@ -144,7 +144,7 @@ def kernel_signatures() -> tuple[tuple[str, Any, Any], ...]:
         threshold,
         windows,
     )
-    from mtshapelets.streaming import _SIG_ONE
+    from mtshapelets.streaming.detector import _SIG_ONE
 
     f8, i8, b1 = nt.float64, nt.int64, nt.boolean
     f1, f2, f3 = nt.float64[::1], nt.float64[:, ::1], nt.float64[:, :, ::1]

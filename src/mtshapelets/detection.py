@@ -16,9 +16,15 @@ Two further rules serve the default learner (``docs/decisions/learner-rules.md``
   merged and the event sits at the run's smallest distance;
 * a per-episode count cap (:func:`apply_cap`): at most ``cap`` events of a
   class per series, those of smallest distance (earlier on ties).
+
+A class with several shapelets (``max_shapelets > 1``) detects the union of
+their events (:func:`union_events`, :func:`class_shapelets`).
 """
 
 from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -30,10 +36,16 @@ from mtshapelets.shapelet import Event, Shapelet
 __all__ = [
     "RULES",
     "apply_cap",
+    "class_shapelets",
+    "detect_how",
     "detect_shapelet",
+    "match_windows",
     "merge_gap",
     "minima_order",
     "relative_minima",
+    "union_events",
+    "union_gap",
+    "unions",
 ]
 
 #: the detection rules
@@ -152,3 +164,82 @@ def detect_shapelet(
         idx = relative_minima(clipped, minima_order(length, minima_window))
     half = length // 2
     return [Event(shapelet.label, int(i) + half, float(prof[i])) for i in idx]
+
+
+def union_gap(shapelets: Sequence[Shapelet]) -> int:
+    """Events of one class at most this many samples after a kept one are dropped.
+
+    Half the longest shapelet of the class.
+
+    Examples
+    --------
+    >>> s = [Shapelet("a", np.zeros((l, 1)), (0,), 1.0, 1.0, 0.0) for l in (16, 33)]
+    >>> union_gap(s)
+    16
+    """
+    return max(s.length for s in shapelets) // 2
+
+
+def union_events(found: Sequence[Iterable[Event]], gap: int) -> list[Event]:
+    """Return the union of the events of one class's shapelets (``found``, in rank order).
+
+    Events are taken by index (the earlier-ranked shapelet first on equal
+    indices); one within ``gap`` samples after the last kept event is the
+    same event and is dropped.
+
+    Examples
+    --------
+    >>> a = [Event("c", 10, 0.1), Event("c", 50, 0.2)]
+    >>> b = [Event("c", 14, 0.0), Event("c", 90, 0.3)]
+    >>> [e.index for e in union_events([a, b], gap=8)]
+    [10, 50, 90]
+    """
+    order = sorted(
+        ((e.index, r, k, e) for r, evs in enumerate(found) for k, e in enumerate(evs)),
+        key=lambda t: t[:3],
+    )
+    out: list[Event] = []
+    last = None
+    for idx, _, _, e in order:
+        if last is None or idx - last > gap:
+            out.append(e)
+            last = idx
+    return out
+
+
+def class_shapelets(det: Any, c: str) -> tuple[Shapelet, ...]:
+    """Return the shapelets of class ``c`` of fitted ``det``: the first, then the further ones."""
+    return (det.shapelets_[c], *getattr(det, "more_shapelets_", {}).get(c, ()))
+
+
+def match_windows(det: Any) -> dict[str, int]:
+    """Per class of fitted ``det``, the ``len(s)`` of Alg. 7's matching: its longest shapelet.
+
+    With one shapelet per class, that shapelet's length; a union's event
+    comes from any of its shapelets, so the longest one's window is used.
+
+    Examples
+    --------
+    >>> s = [Shapelet("a", np.zeros((l, 1)), (0,), 1.0, 1.0, 0.0) for l in (16, 33)]
+    >>> det = type("D", (), {"shapelets_": {"a": s[0]}, "more_shapelets_": {"a": s[1:]}})()
+    >>> match_windows(det)
+    {'a': 33}
+    """
+    return {c: max(s.length for s in class_shapelets(det, c)) for c in det.shapelets_}
+
+
+def unions(det: Any) -> dict[str, int]:
+    """Per class with several shapelets, its :func:`union_gap` (empty: none has)."""
+    more = getattr(det, "more_shapelets_", {})
+    return {c: union_gap(class_shapelets(det, c)) for c in det.classes_ if more.get(c)}
+
+
+def detect_how(det: Any, rules_: Mapping[str, Any], sigma_min: Any = None) -> dict[str, Any]:
+    """Return the keywords of :func:`~mtshapelets.detection.detect_shapelet` for fitted ``det``."""
+    return {
+        "sigma_min": det.sigma_min_ if sigma_min is None else sigma_min,
+        "metric": det.metric,
+        "minima_window": float(det.minima_window),
+        "rule": rules_["detection"],
+        "merge_window": float(det.merge_window),
+    }

@@ -1,37 +1,43 @@
 """The estimator: learns one shapelet per event class (Alg. 1-3) and detects (Alg. 4).
 
-:class:`ShapeletEventDetector` holds the hyperparameters, checks its input
-and delegates: the search to :mod:`mtshapelets._search`, detection to
-:mod:`mtshapelets.detection`, persistence to :mod:`mtshapelets.model_io`.
+:class:`ShapeletEventDetector` holds the hyperparameters and delegates:
+learning to :func:`mtshapelets.learning.pipeline.fit` (the learner's stages,
+in order), detection to :mod:`mtshapelets.detection`, online detection to
+:mod:`mtshapelets.streaming`, persistence to :mod:`mtshapelets.model_io`.
+The functions at the end of this module apply the fitted model's rules
+(count caps, unions of a class's shapelets) to new series.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from os import PathLike
 from typing import Any
 
 import numpy as np
 
-from mtshapelets import _rules, _supervision, model_io
+from mtshapelets import model_io
 from mtshapelets._bank import SeriesBank
-from mtshapelets._estimator import ParamsMixin, check_is_fitted, joblib_tasks, numba_threads
-from mtshapelets._params import to_samples, validate_params
-from mtshapelets._search import (
-    SearchParams,
-    candidate_lengths,
-    dimension_subsets,
-    fit_lengths,
-    probe_stages,
-    resolve_sigma_min,
-    search_tasks,
-)
-from mtshapelets._tuning import fit_tuned
-from mtshapelets._validation import TrainingData, check_series, refuse_ndarray_3d
+from mtshapelets._estimator import ParamsMixin, check_is_fitted, numba_threads
+from mtshapelets._params import validate_params
 from mtshapelets.dataset import Dataset
+from mtshapelets.detection import (
+    apply_cap,
+    class_shapelets,
+    detect_how,
+    detect_shapelet,
+    union_events,
+    union_gap,
+    unions,
+)
 from mtshapelets.errors import DataError
+from mtshapelets.learning import pipeline
+from mtshapelets.learning.checks import check_series, refuse_ndarray_3d
+from mtshapelets.learning.distances import probe_stages
+from mtshapelets.learning.lengths import candidate_lengths, dimension_subsets
+from mtshapelets.learning.rules import rules
 from mtshapelets.shapelet import Event
+from mtshapelets.streaming import StreamingDetector, StreamRules
 
 __all__ = ["ShapeletEventDetector", "candidate_lengths", "dimension_subsets", "probe_stages"]
 
@@ -42,6 +48,17 @@ class ShapeletEventDetector(ParamsMixin):
     Binary relevance (one classifier per class), exhaustive over every
     non-empty dimension subset and the candidate lengths, with the candidate
     pruning of Alg. 5-6 (Stelter, Bartels and Beetz, RA-L 2017).
+
+    The parameters come in four groups (``docs/formats.md`` lists them alike):
+
+    * **the paper's**: ``sl_max``, ``n_lengths``, ``d_max``, ``sigma_min``,
+      ``w_ext``, ``pruning``, ``metric``, ``minima_window``, ``tie_density``,
+      and ``max_subset_size``, a limit on its exhaustive subset search;
+    * **the default learner's rules**, overrides of the method's: ``method``,
+      ``selection``, ``detection``, ``count_cap``, ``merge_window``,
+      ``gain_slack``, ``pool_size``, ``max_shapelets``;
+    * **supervision and tuning**: ``supervision``, ``tune``, ``tune_folds``;
+    * **execution**: ``n_jobs``.
 
     Parameters
     ----------
@@ -71,19 +88,10 @@ class ShapeletEventDetector(ParamsMixin):
     tie_density : {"positive", "negative"}, default "positive"
         Density at ``delta`` that breaks ties of information gain: ``f_c``
         (the paper) or ``f̄_c`` (the original code).
-    n_jobs : int or None, default None
-        Threads for the kernels (``None``/``-1``: all).  Results do not depend
-        on it.
     max_subset_size : int or None, default None
         Search only dimension subsets of at most this many dimensions.
         ``None``: every non-empty subset, refused above 12 dimensions (the
         count grows as ``2^D``).
-    tune : True, "auto", dict or None, default None
-        Pick pruning/length parameters by inner CV on the training Dataset (event
-        F1), then refit; ``"auto"``: d_max 0.5/0.3 x w_ext 1s/0.6s; a dict:
-        ``{param: [values]}`` (``README.md``, ``docs/decisions/tuning.md``).
-    tune_folds : int, default 3
-        Inner folds of ``tune``.
     method : {"default", "paper"}, default "default"
         The paper's learner exactly, or the rules kept by measurement (:meth:`rules`).
     selection : {"gain", "count", "nearest"} or None, default None
@@ -98,10 +106,20 @@ class ShapeletEventDetector(ParamsMixin):
         Near-tie margin (bits of information gain) of the count and nearest selections.
     pool_size : int, default 64
         Most near-ties per class that the count and nearest selections compare.
-    supervision : {"presence", "timestamps"}, default "presence"
-        Learn from label sets only, or from the event times too (:mod:`mtshapelets._supervision`).
     max_shapelets : int or None, default None
         Override the method's most shapelets per class (further ones cover what the first misses).
+    supervision : {"presence", "timestamps"}, default "presence"
+        Learn from label sets only, or from the event times too
+        (:mod:`mtshapelets.learning.timestamps`).
+    tune : True, "auto", dict or None, default None
+        Pick pruning/length parameters by inner CV on the training Dataset (event
+        F1), then refit; ``"auto"``: d_max 0.5/0.3 x w_ext 1s/0.6s; a dict:
+        ``{param: [values]}`` (``README.md``, ``docs/decisions/tuning.md``).
+    tune_folds : int, default 3
+        Inner folds of ``tune``.
+    n_jobs : int or None, default None
+        Threads for the kernels (``None``/``-1``: all).  Results do not depend
+        on it.
 
     Attributes
     ----------
@@ -208,7 +226,7 @@ class ShapeletEventDetector(ParamsMixin):
         True
         """
         self._validate_params()
-        return _rules.rules(self.get_params())
+        return rules(self.get_params())
 
     # -------------------------------------------------------------------- fit
     def fit(
@@ -245,39 +263,8 @@ class ShapeletEventDetector(ParamsMixin):
         -------
         self
         """
-        t0 = time.perf_counter()
         self._validate_params()
-        if self.tune is not None:  # inner CV over the grid, then a refit (mtshapelets._tuning)
-            return fit_tuned(self, series_list, labels, rate, dim_names, progress)
-        data = TrainingData.check(series_list, labels, rate, dim_names)
-        sl_max = to_samples("sl_max", self.sl_max, data.rate)
-        lengths = fit_lengths(sl_max, self.n_lengths, data.series)
-        sigma_min = resolve_sigma_min(self.sigma_min, data.series, data.label_sets, lengths[0])
-        params = SearchParams(
-            lengths=lengths,
-            d_max=float(_rules.rules(self.get_params())["d_max"]),  # the method's unless given
-            w_ext=to_samples("w_ext", self.w_ext, data.rate),
-            pruning=self.pruning,
-            euclid=self.metric == "euclidean",
-            dens_neg=self.tie_density == "negative",
-            max_subset_size=self.max_subset_size,
-        )
-        stamps = _supervision.fit_stamps(self.supervision, series_list, events, data)
-        params = _rules.search_params(params, self.get_params(), stamps)
-        n_tasks = joblib_tasks()
-        with numba_threads(self.n_jobs):
-            bank = SeriesBank(data.series, sigma_min, max_lengths=1)  # search: length by length
-            found = search_tasks(bank, data.label_sets, data.classes, params, n_tasks, progress)
-            more, union = _rules.fit_more(self, bank, data, found, params)
-            caps = _rules.fit_caps(bank, data.label_sets, found, self.get_params(), stamps, union)
-        if not found.shapelets:
-            raise DataError(
-                "no class could be learned: every episode with a label is shorter than "
-                f"the shortest candidate length {lengths[0]}"
-            )
-        _rules.set_fitted(self, found, data, sigma_min, lengths, caps, more)
-        self.fit_seconds_ = time.perf_counter() - t0
-        return self
+        return pipeline.fit(self, series_list, labels, rate, dim_names, progress, events)
 
     # -------------------------------------------------------------- inference
     def _check_input(self, series: object, where: str = "series") -> np.ndarray:
@@ -301,7 +288,7 @@ class ShapeletEventDetector(ParamsMixin):
         """
         check_is_fitted(self, "shapelets_")
         refuse_ndarray_3d(series, "detect")
-        return _rules.detect_events(self, self._check_input(series))
+        return _detect_events(self, self._check_input(series))
 
     def transform(self, series_list: Sequence[np.ndarray]) -> np.ndarray:
         """BMD of every class's shapelet to every series: shape ``(N, n_classes)``.
@@ -315,7 +302,7 @@ class ShapeletEventDetector(ParamsMixin):
         refuse_ndarray_3d(series_list, "transform")
         series = [self._check_input(s, f"series {i}") for i, s in enumerate(series_list)]
         with numba_threads(self.n_jobs):
-            return _rules.transform(self, series)
+            return _transform(self, series)
 
     def predict(self, series_list: Sequence[np.ndarray]) -> list[frozenset[str]]:
         """Label set of each series: the classes whose BMD is below their ``delta``."""
@@ -330,7 +317,7 @@ class ShapeletEventDetector(ParamsMixin):
     def stream(self):
         """Return a :class:`~mtshapelets.StreamingDetector` running this model (cap: causal)."""
         check_is_fitted(self, "shapelets_")
-        return _rules.streaming_detector(self)
+        return _streaming_detector(self)
 
     # ------------------------------------------------------------ persistence
     def to_dict(self) -> dict[str, Any]:
@@ -347,3 +334,70 @@ class ShapeletEventDetector(ParamsMixin):
     def load(cls, path: str | PathLike[str]) -> ShapeletEventDetector:
         """Read a model written by :meth:`save`; malformed files raise ModelError."""
         return model_io.load_model(path, cls)
+
+
+def _caps_in_force(det: Any, rules_: Mapping[str, Any]) -> dict[str, int]:
+    """Return the fitted caps of ``det`` when the count cap is on (else none)."""
+    return getattr(det, "count_caps_", {}) if rules_["count_cap"] else {}
+
+
+def _detect_events(det: Any, t: np.ndarray) -> list[Event]:
+    """Return every event of every class of fitted ``det`` in series ``t``, by index then label."""
+    params = det.get_params()
+    rules_ = rules(params)
+    caps = _caps_in_force(det, rules_)
+    events: list[Event] = []
+    how = detect_how(det, rules_)
+    for c in det.classes_:
+        shps = class_shapelets(det, c)
+        if len(shps) == 1:
+            found = detect_shapelet(shps[0], t, **how)
+        else:  # the union of the class's shapelets, near-coincident events merged
+            found = union_events([detect_shapelet(s, t, **how) for s in shps], union_gap(shps))
+        events.extend(apply_cap(found, caps.get(c)))
+    events.sort(key=lambda e: (e.index, e.label))
+    return events
+
+
+def _streaming_detector(det: Any) -> StreamingDetector:
+    """Return the online detector of fitted ``det`` (the cap's causal counterpart included)."""
+    rules_ = rules(det.get_params())
+    caps = _caps_in_force(det, rules_)
+    shps = [s for c in det.classes_ for s in class_shapelets(det, c)]
+    return StreamingDetector(
+        shps,
+        sigma_min=det.sigma_min_,
+        metric=det.metric,
+        minima_window=float(det.minima_window),
+        n_dims=det.n_dims_,
+        rules=StreamRules(
+            rules_["detection"],
+            float(det.merge_window),
+            [caps.get(s.label) for s in shps],
+            unions(det) or None,
+        ),
+    )
+
+
+def _transform(det: Any, series: list[np.ndarray]) -> np.ndarray:
+    """BMD ``(N, n_classes)`` of every class's shapelet of fitted ``det`` to checked ``series``.
+
+    A class with several shapelets gets ``delta_1 * min_i(BMD_i / delta_i)``: below
+    its first shapelet's ``delta`` exactly when one of its shapelets matches.
+    """
+    out = np.empty((len(series), len(det.classes_)))
+    if not series:
+        return out
+    euclid = det.metric == "euclidean"
+    bank = SeriesBank(series, det.sigma_min_)
+    for k, c in enumerate(det.classes_):
+        shps = class_shapelets(det, c)
+        for i, s in enumerate(shps):
+            q = np.ascontiguousarray(s.values.T[None])
+            bmd = bank.bmd(q, np.array(s.dims, dtype=np.int64), euclid)[0]
+            if i == 0:
+                out[:, k] = bmd
+                continue
+            scale = shps[0].delta / s.delta if s.delta > 0 else np.inf
+            out[:, k] = np.minimum(out[:, k], bmd * scale)
+    return out

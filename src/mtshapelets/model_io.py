@@ -43,9 +43,9 @@ from mtshapelets._atomic import atomic_open
 from mtshapelets._bank import SigmaMin, sigma_json
 from mtshapelets._config import MODEL_SCHEMA_VERSION
 from mtshapelets._params import PARAMS, TuneGrid, tune_points
-from mtshapelets._rules import METHOD_VALUED, METHODS, rules
-from mtshapelets._tuning import tuning_to_dict
 from mtshapelets.errors import ModelError
+from mtshapelets.learning.rules import METHOD_VALUED, METHODS, rules
+from mtshapelets.learning.tuning import tuning_to_dict
 from mtshapelets.shapelet import Shapelet
 
 FORMAT = "mtshapelets-model"
@@ -67,7 +67,7 @@ def _param_out(value: Any) -> Any:
 def _params_out(det: Any) -> dict[str, Any]:
     """Return the model JSON's ``params``: every parameter the table writes.
 
-    A :data:`~mtshapelets._rules.METHOD_VALUED` parameter left to the method
+    A :data:`~mtshapelets.learning.rules.METHOD_VALUED` parameter left to the method
     (None) is written as the method's value, so a paper model reads as it
     always did; :func:`_read_params` turns the method's value back into None.
     """

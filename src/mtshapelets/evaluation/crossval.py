@@ -18,7 +18,6 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._params import PARAMS
-from mtshapelets._tuning import needs_dataset
 from mtshapelets.errors import MtsError
 from mtshapelets.evaluation.metrics import (
     ClassMetrics,
@@ -27,6 +26,7 @@ from mtshapelets.evaluation.metrics import (
     check_event_times,
 )
 from mtshapelets.evaluation.splits import kfold_indices, train_test_indices
+from mtshapelets.learning.tuning import needs_dataset
 
 __all__ = ["CrossValidationResult", "FoldResult", "FoldRunner", "cross_validate"]
 

@@ -1,7 +1,7 @@
 """Matching predicted to true events (Alg. 7): re-exported from the core.
 
-The implementation lives in :mod:`mtshapelets._matching` so that the core's
-own inner cross-validation (``tune``, :mod:`mtshapelets._tuning`) scores with
+The implementation lives in :mod:`mtshapelets.learning.matching` so that the core's
+own inner cross-validation (``tune``, :mod:`mtshapelets.learning.tuning`) scores with
 the same matching as :mod:`mtshapelets.evaluation`, without the core importing
 the evaluation layer.
 
@@ -11,6 +11,6 @@ Examples
 1
 """
 
-from mtshapelets._matching import MatchResult, match_events
+from mtshapelets.learning.matching import MatchResult, match_events
 
 __all__ = ["MatchResult", "match_events"]

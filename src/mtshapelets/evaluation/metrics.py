@@ -24,9 +24,9 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from mtshapelets._disjunction import match_windows
-from mtshapelets._matching import EventCounts, match_events
+from mtshapelets.detection import match_windows
 from mtshapelets.errors import DataError
+from mtshapelets.learning.matching import EventCounts, match_events
 
 __all__ = [
     "ClassMetrics",

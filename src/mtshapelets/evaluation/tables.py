@@ -368,7 +368,7 @@ TABLE2_ALIGN = "lllrrrr"
 
 
 def _table2_cells(row: Any) -> tuple[str, ...]:
-    from mtshapelets.candidates import PRUNING
+    from mtshapelets.learning.candidates import PRUNING
 
     ext, clu = PRUNING[row.pruning]
     if row.result is None:

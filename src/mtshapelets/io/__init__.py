@@ -1,7 +1,8 @@
 """Reading and writing data: db.csv, ROS bags and the layouts users bring.
 
 The layouts are aeon collections, pandas long frames and CSV folders
-(:mod:`mtshapelets.io.layouts`).
+(:mod:`mtshapelets.io.layouts`), one module each (``io.aeon``,
+``io.dataframe``, ``io.csvdir``), whose labels ``io.labels`` reads.
 
 ``rosbags`` (the ``bags`` extra) is imported only when a bag is read and
 pandas (the ``pandas`` extra) only by :func:`from_dataframe`, so this
@@ -10,9 +11,11 @@ package works without them.
 
 from __future__ import annotations
 
+from mtshapelets.io.aeon import from_aeon, to_aeon
 from mtshapelets.io.bags import WrenchRecording, read_wrench_bag, wrench_topic
+from mtshapelets.io.csvdir import load_csv_dir
+from mtshapelets.io.dataframe import from_dataframe
 from mtshapelets.io.dbcsv import load_db_csv, save_db_csv
-from mtshapelets.io.layouts import from_aeon, from_dataframe, load_csv_dir, to_aeon
 
 __all__ = [
     "WrenchRecording",

@@ -274,8 +274,8 @@ def _run_comparison(
 def _fit_model(
     dataset: Any, config: ReportConfig, progress: _Progress, seconds: dict[str, float]
 ) -> Any:
-    from mtshapelets._tuning import needs_dataset
     from mtshapelets.detector import ShapeletEventDetector
+    from mtshapelets.learning.tuning import needs_dataset
 
     if progress is not None:
         progress(f"fitting the model for the figures on all {len(dataset)} episodes")

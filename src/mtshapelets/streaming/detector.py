@@ -1,157 +1,37 @@
-"""Online detection (§3.6): a streaming detector equal to the offline one.
+"""The online detector: :class:`StreamingDetector`, sample by sample or block by block.
 
-:class:`StreamingDetector` consumes a force/torque stream one sample (or one
-block) at a time and reports each event as soon as the relative-minimum rule
-of Alg. 4 can no longer change its mind about it.  On any series, the union
-of what :meth:`StreamingDetector.update` returns plus what
-:meth:`StreamingDetector.finish` returns is exactly
-:func:`mtshapelets.detection.detect_shapelet` unioned over the shapelets
-(same labels, indices and distances), whatever the block sizes.
-
-Latency
--------
-For a shapelet of length ``l`` and minimum order ``k``
-(:func:`mtshapelets.detection.minima_order`), profile offset ``i`` (event
-index ``i + l // 2``) is a strict minimum iff it is below the profile at
-offsets ``i - k .. i + k``.  Offset ``i + k`` compares the shapelet with
-samples ``i + k .. i + k + l - 1``, so the event is decided when sample
-``i + k + l - 1`` arrives, and reported by that very update::
-
-    latency = k + l - 1 - l // 2      samples after the event index
-
-which is also the worst case: every event confirmed by :meth:`update` has
-exactly this latency, events confirmed by :meth:`finish` (the last ``k``
-offsets, where the offline rule compares only with the offsets that exist)
-have a smaller one, measured to the last sample of the stream.
-
-Memory per shapelet is constant: the samples of its longest window (one ring
-of ``max(l)`` samples shared by all shapelets) and the last ``2 k + 1``
-profile values.  The window statistics are recomputed two-pass over the
-ring on every sample, which costs ``O(l)`` like the distance itself and keeps
-the profile bit-identical to the offline kernel (see
-``docs/decisions/streaming-bit-exact.md``).
-
-Sample times
-------------
-A stream that drops samples (a loaded network, a busy logger) keeps its
-clock when every sample comes with its time: ``update(x, t=...)`` with the
-detector built for the model's sampling rate (``rate=``, or
-:meth:`StreamingDetector.from_model`).  Each sample is placed on the model's
-grid relative to the previous one (:func:`mtshapelets._clock.grid_step`:
-``round((t - phase) * rate)`` steps after the grid time ``phase`` of the
-previous sample, a phase that follows the stamps slowly), so the jitter of
-single stamps moves nothing and a clock that runs a little fast or slow
-never accumulates an error.  The grid samples in between
-(a short gap) are filled by linear interpolation between the two samples
-around it; a gap longer than ``max_gap`` seconds ends the series there (the
-events among its last offsets are reported as by :meth:`finish`), resets the
-detector and is recorded in :attr:`StreamingDetector.gaps`.  A time that does
-not advance the clock by at least half a period (a duplicate, a sample out of
-order) is skipped with a :class:`TimeStampWarning` that names it.  Events
-then carry their time on the sensor clock (:class:`TimedEvent`) and an
-``index`` on the grid counted from the stream's first sample, gaps included
-(the time of a sample is its grid time, which differs from its stamp by the
-smoothed-out jitter).
-The choice of interpolation and the default ``max_gap`` are measured in
-``docs/decisions/streaming-clock.md``.  Without times nothing of this
-applies: every sample is the next grid sample, as before.
+Equal to the offline detection (:func:`mtshapelets.detection.detect_shapelet`
+unioned over the shapelets) on any series and any block sizes; the latency,
+memory and sample-time rules are derived in :mod:`mtshapelets.streaming`.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numba import types
 
 from mtshapelets._bank import SigmaMin, check_metric, check_sigma_min, kernel_array, kernel_floor
-from mtshapelets._clock import grid_step
-from mtshapelets._disjunction import UnionBuffer
 from mtshapelets._kernels import stats as _ks
 from mtshapelets._kernels import streaming as _kst
 from mtshapelets.detection import RULES, merge_gap, minima_order
-from mtshapelets.errors import DataError, TimeStampWarning
+from mtshapelets.errors import DataError
 from mtshapelets.shapelet import Event, Shapelet
+from mtshapelets.streaming.clock import _F64, TimedUpdates, _as_floats, _Clock
+from mtshapelets.streaming.events import (
+    MAX_GAP_SHAPELETS,
+    Gap,
+    StreamRules,
+)
+from mtshapelets.streaming.unions import UnionBuffer
 
-__all__ = [
-    "Gap",
-    "StreamRules",
-    "StreamingDetector",
-    "TimeStampWarning",
-    "TimedEvent",
-    "confirmation_latency",
-]
+__all__ = ["StreamingDetector"]
 
-#: Default ``max_gap`` in lengths of the model's longest shapelet (measured in
-#: ``docs/decisions/streaming-clock.md``).
-MAX_GAP_SHAPELETS = 2.0
-
-_F64 = np.dtype(np.float64)
-
-
-@dataclass(frozen=True)
-class StreamRules:
-    """The default learner's rules online (:meth:`ShapeletEventDetector.stream` fills them).
-
-    Attributes
-    ----------
-    detection : {"minima", "excursion"}
-        Alg. 4's relative minima, or one event per below-``delta`` excursion
-        (runs closer than ``merge_window`` shapelet lengths merged).
-    merge_window : float
-        Gap the excursion rule bridges, as a fraction of the shapelet length.
-    count_caps : sequence of (int or None), or None
-        Per shapelet, the most events kept: online the first ``cap`` since
-        construction or :meth:`StreamingDetector.reset` (the causal
-        counterpart of the offline per-series cap, which keeps those of
-        smallest distance).  ``None``: no cap.
-    unions : mapping of str to int, or None
-        Per label with several shapelets, the gap of the union of their
-        events (:func:`mtshapelets._disjunction.union_events`): its events
-        are held until no shapelet of the label can still report an earlier
-        one, then merged as offline (and capped per label).  ``None``: none.
-
-    Examples
-    --------
-    >>> StreamRules("excursion").merge_window
-    0.5
-    """
-
-    detection: str = "minima"
-    merge_window: float = 0.5
-    count_caps: Sequence[int | None] | None = None
-    unions: Mapping[str, int] | None = None
-
-
-#: with the excursion rule, the clock keeps the times of this many longest
-#: shapelet lengths beyond the latency (an excursion longer than that gets the
-#: time of a later sample)
-_EXCURSION_RING = 64
 
 _SIG_ONE = types.int64(types.float64[:], types.float64[::1], types.int64[::1])
-
-
-def confirmation_latency(length: int, minima_window: float = 0.5) -> int:
-    """Return the samples between an event's index and the sample that confirms it online.
-
-    ``k + l - 1 - l // 2`` with ``k = minima_order(l, minima_window)``; see
-    the module docstring for the derivation.
-
-    Examples
-    --------
-    >>> confirmation_latency(33), confirmation_latency(33, minima_window=1.0)
-    (32, 49)
-    >>> confirmation_latency(1)
-    1
-    """
-    length = int(length)
-    if length < 1:
-        raise ValueError(f"shapelet length must be >= 1, got {length}")
-    return minima_order(length, minima_window) + length - 1 - length // 2
 
 
 def _entry_point(dispatcher: object, sig: object) -> object:
@@ -167,97 +47,7 @@ def _entry_point(dispatcher: object, sig: object) -> object:
     return entry if callable(entry) else dispatcher
 
 
-@dataclass(frozen=True)
-class TimedEvent(Event):
-    """An :class:`~mtshapelets.Event` of a stream fed with sample times.
-
-    ``index`` counts grid samples from the stream's first sample (filled
-    samples and the grid samples of a long gap included) and ``time`` is the
-    event's time on the sensor clock, in the unit of the times given
-    (seconds): the time of the sample at ``index``, interpolated where that
-    sample was filled in.
-
-    Examples
-    --------
-    >>> TimedEvent("push", 42, 0.12, 16, 101.68)
-    TimedEvent(label='push', index=42, distance=0.12, latency=16, time=101.68)
-    """
-
-    time: float = math.nan
-
-    @classmethod
-    def shifted(cls, event: Event, base: int, time: float) -> TimedEvent:
-        """Return ``event`` (indexed from grid sample ``base``) at ``base + index``, timed.
-
-        Examples
-        --------
-        >>> TimedEvent.shifted(Event("push", 2, 0.12, 16), 40, 101.68)
-        TimedEvent(label='push', index=42, distance=0.12, latency=16, time=101.68)
-        """
-        return cls(event.label, base + event.index, event.distance, event.latency, float(time))
-
-
-@dataclass(frozen=True)
-class Gap:
-    """A gap in a time-stamped stream longer than ``max_gap``: the detector was reset.
-
-    Attributes
-    ----------
-    start : float
-        Time of the last sample before the gap.
-    end : float
-        Time of the first sample after it.
-    index : int
-        Grid index (counted like :attr:`TimedEvent.index`) of that sample,
-        the first of the new series.
-    missing : int
-        Grid samples that lie inside the gap, never seen by the detector.
-
-    Examples
-    --------
-    >>> Gap(start=1.2, end=3.0, index=75, missing=44).duration
-    1.8
-    """
-
-    start: float
-    end: float
-    index: int
-    missing: int
-
-    @property
-    def duration(self) -> float:
-        """``end - start``: seconds between the samples on either side."""
-        return self.end - self.start
-
-
-class _Clock:
-    """The time-keeping state of a stream fed with sample times (see ``Sample times``)."""
-
-    __slots__ = ("base", "g_last", "gaps", "phase", "ring", "t_last", "tau", "x_last")
-
-    def __init__(self, ring: int) -> None:
-        self.ring = ring
-        self.tau = np.empty(ring)  # time of grid sample g at tau[g % ring]
-        self.t_last: float | None = None
-        self.x_last: np.ndarray | None = None
-        self.phase = 0.0  # grid time of the last sample (_clock.grid_step)
-        self.g_last = -1  # grid index of the last sample fed
-        self.base = 0  # grid index of the detector's sample 0
-        self.gaps: list[Gap] = []
-
-
-def _fill_rows(
-    x0: np.ndarray, x1: np.ndarray, t0: float, t1: float, steps: int, fill: str
-) -> tuple[np.ndarray, np.ndarray]:
-    """Return the ``steps - 1`` grid samples strictly between two samples and their times."""
-    frac = np.arange(1, steps) / steps
-    times = t0 + frac * (t1 - t0)
-    if fill == "hold":
-        return np.repeat(x0[None, :], steps - 1, axis=0), times
-    return x0[None, :] + frac[:, None] * (x1 - x0)[None, :], times
-
-
-class StreamingDetector:
+class StreamingDetector(TimedUpdates):
     """Online Alg. 4: events as soon as they are confirmed, equal to offline detection.
 
     Usually obtained from a fitted model with
@@ -746,148 +536,6 @@ class StreamingDetector:
             return self._update_slow(x)
         return self._update_timed(x, t)
 
-    # ----------------------------------------------------------- sample times
-    def _start_clock(self, t: object) -> _Clock:
-        if t is None:
-            raise DataError(
-                "this stream was fed with sample times: pass t= on every update "
-                "(or call reset() to start a stream without times)"
-            )
-        if self._rate is None or self._max_gap is None:
-            raise DataError(
-                "update(x, t=...) needs the model's sampling rate: build the detector with "
-                "rate=HZ (StreamingDetector.from_model takes the rate the model was fitted with)"
-            )
-        if self._clock is None:
-            if self.n_seen:
-                raise DataError(
-                    f"this stream was fed {self.n_seen} samples without times; call reset() "
-                    "before feeding samples with times"
-                )
-            ring = self.max_latency + 2
-            if self._rule == "excursion":
-                # an excursion is reported after it ends: keep the times of
-                # the samples of long excursions too
-                ring += _EXCURSION_RING * max(s.length for s in self._shapelets)
-            self._clock = _Clock(ring)
-        return self._clock
-
-    def _as_timed_block(self, x: object, t: object) -> tuple[np.ndarray, np.ndarray]:
-        """``x`` as a finite ``(B, D)`` float block and ``t`` as finite ``(B,)`` times."""
-        dd = self._n_dims
-        expects = (
-            f"update() expects a sample ({dd},) or a block (B, {dd}) of numbers and numeric times"
-        )
-        arr = _as_floats(x, expects)
-        times = _as_floats(t, expects)
-        if arr.ndim == 1 and arr.shape[0] == dd:
-            arr = arr[None, :]
-            if times.ndim != 0:
-                raise DataError(f"one sample needs one time t, got an array of shape {times.shape}")
-            times = times.reshape(1)
-        elif arr.ndim != 2 or arr.shape[1] != dd:
-            raise DataError(
-                f"update() expects a sample of shape ({dd},) or a block (B, {dd}), "
-                f"got shape {arr.shape}; the stream has n_dims={dd}"
-            )
-        elif times.shape != (arr.shape[0],):
-            raise DataError(
-                f"a block of {arr.shape[0]} samples needs times of shape ({arr.shape[0]},), "
-                f"got {times.shape}"
-            )
-        if not np.isfinite(arr).all():
-            self._raise_nonfinite(arr, int(np.flatnonzero(~np.isfinite(arr))[0]))
-        if not np.isfinite(times).all():
-            row = int(np.flatnonzero(~np.isfinite(times))[0])
-            raise DataError(
-                f"time {float(times[row])} of row {row} is not finite; nothing of this input "
-                "was consumed"
-            )
-        return arr, times
-
-    def _update_timed(self, x: object, t: object) -> list[Event]:
-        clock = self._start_clock(t)
-        if (
-            clock.t_last is not None
-            and type(x) is np.ndarray
-            and x.dtype is _F64
-            and x.shape == (self._n_dims,)
-            and isinstance(t, float)
-            and 0.0 < t - clock.t_last <= self._max_gap  # type: ignore[operator]
-        ):
-            # the common case, one sample one grid step on: no block to build
-            t = float(t)
-            steps, phase = grid_step(clock.phase, t, 1.0 / self._rate)  # type: ignore[operator]
-            if steps == 1:
-                n = self._one(x, self._F, self._I)
-                if n < 0:
-                    self._raise_nonfinite(x[None], -1 - n)
-                clock.g_last += 1
-                clock.tau[clock.g_last % clock.ring] = phase
-                clock.t_last, clock.x_last, clock.phase = t, x.copy(), phase
-                return self._timed(self._events(self._out_i, self._out_d, n)) if n else []
-        block, times = self._as_timed_block(x, t)
-        period = 1.0 / float(self._rate)  # type: ignore[arg-type]
-        max_gap = float(self._max_gap)  # type: ignore[arg-type]
-        events: list[Event] = []
-        rows: list[np.ndarray] = []
-        taus: list[np.ndarray] = []
-        for j in range(block.shape[0]):
-            tj = float(times[j])
-            xj = block[j].copy()
-            phase = tj
-            if clock.t_last is None:
-                clock.g_last = 0
-            else:
-                dt = tj - clock.t_last
-                steps, phase = grid_step(clock.phase, tj, period) if dt > 0 else (0, 0.0)
-                if steps < 1:
-                    warnings.warn(_skip_message(tj, clock.t_last, period), TimeStampWarning, 3)
-                    continue
-                if dt > max_gap:
-                    events += self._feed(rows, taus)
-                    rows, taus = [], []
-                    events += self._timed(self._finish_raw())
-                    clock.gaps.append(Gap(clock.t_last, tj, clock.g_last + steps, steps - 1))
-                    clock.base = clock.g_last + steps
-                    phase = tj  # a new series: its clock starts at its first sample
-                elif steps > 1:
-                    fx, ft = _fill_rows(clock.x_last, xj, clock.phase, phase, steps, self._fill)
-                    rows.append(fx)
-                    taus.append(ft)
-                clock.g_last += steps
-            rows.append(xj[None, :])
-            taus.append(np.array([phase]))
-            clock.t_last, clock.x_last, clock.phase = tj, xj, phase
-        events += self._feed(rows, taus)
-        return events
-
-    def _feed(self, rows: list[np.ndarray], taus: list[np.ndarray]) -> list[Event]:
-        """Run grid samples (and their times) through the detector; timed events."""
-        if not rows:
-            return []
-        clock = self._clock
-        assert clock is not None
-        block = np.concatenate(rows) if len(rows) > 1 else rows[0]
-        tb = np.concatenate(taus) if len(taus) > 1 else taus[0]
-        local0 = self.n_seen
-        ring = clock.ring
-        keep = min(ring, local0)  # earlier samples an event of this block may sit on
-        before = (clock.base + np.arange(local0 - keep, local0)) % ring
-        tau_all = np.concatenate([clock.tau[before], tb])
-        events = self._update_slow(block)
-        last = np.arange(max(0, tb.shape[0] - ring), tb.shape[0])
-        clock.tau[(clock.base + local0 + last) % ring] = tb[last]
-        first = local0 - keep
-        return [TimedEvent.shifted(e, clock.base, tau_all[e.index - first]) for e in events]
-
-    def _timed(self, events: list[Event]) -> list[Event]:
-        """Return timed copies of events among the last samples fed (times from the ring)."""
-        clock = self._clock
-        assert clock is not None
-        base, tau, ring = clock.base, clock.tau, clock.ring
-        return [TimedEvent.shifted(e, base, tau[(base + e.index) % ring]) for e in events]
-
     def _update_slow(self, x: object) -> list[Event]:
         dd = self._n_dims
         arr = _as_floats(
@@ -1036,14 +684,6 @@ class StreamingDetector:
         self._clock = None
 
 
-def _as_floats(value: object, expects: str) -> np.ndarray:
-    """``value`` as a float64 array; a :class:`DataError` ``"<expects>: <why>"`` if it is none."""
-    try:
-        return np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise DataError(f"{expects}: {exc}") from None
-
-
 def _scaled_entry(one: Callable, scale: np.ndarray) -> Callable:
     """``one`` fed each sample multiplied by ``scale`` (one floor per channel)."""
 
@@ -1051,18 +691,3 @@ def _scaled_entry(one: Callable, scale: np.ndarray) -> Callable:
         return one(x * scale, f, i)
 
     return call
-
-
-def _skip_message(t: float, t_last: float, period: float) -> str:
-    """Why a time-stamped sample does not advance the clock."""
-    if t == t_last:
-        return f"time {t!r} repeats the time of the previous sample: sample skipped"
-    if t < t_last:
-        return (
-            f"time {t!r} is before the previous sample's time {t_last!r} (out of order): "
-            "sample skipped"
-        )
-    return (
-        f"time {t!r} is only {t - t_last:.3g} s after the previous sample and falls on its "
-        f"grid sample (the model's sampling period is {period:.3g} s): sample skipped"
-    )

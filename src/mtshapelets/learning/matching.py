@@ -12,7 +12,7 @@ true event the earlier one is its candidate, and of two true events equally
 near one prediction the earlier one keeps it.
 
 This module is part of the core (it imports nothing of the library) so that
-the estimator's inner cross-validation (:mod:`mtshapelets._tuning`) and the
+the estimator's inner cross-validation (:mod:`mtshapelets.learning.tuning`) and the
 evaluation layer (:mod:`mtshapelets.evaluation`, which re-exports it) score
 with one implementation.
 """

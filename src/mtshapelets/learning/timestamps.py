@@ -33,9 +33,9 @@ import numpy as np
 
 from mtshapelets._bank import SeriesBank, pad_block, znorm_candidates
 from mtshapelets._kernels import sweep as _ksw
-from mtshapelets.candidates import CandidateSet
 from mtshapelets.dataset import Dataset
 from mtshapelets.errors import DataError
+from mtshapelets.learning.candidates import CandidateSet
 from mtshapelets.shapelet import Shapelet
 
 __all__ = [

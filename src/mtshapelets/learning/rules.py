@@ -6,10 +6,11 @@ turns on the rules kept by measurement (``docs/decisions/learner-rules.md``).
 The parameters ``selection``, ``detection`` and ``count_cap`` override one
 rule of the method each when not ``None``.
 
-This module turns the estimator's parameters into what the search, detection
-and streaming read: the search parameters of the count selection, the
-per-class count caps of a fit, the events of one series and the online
-detector.  :class:`~mtshapelets.ShapeletEventDetector` only delegates here.
+This module turns the estimator's parameters into what the search reads (the
+search parameters of the count selection) and computes the per-class rules
+of a fit once the shapelets are chosen: the further shapelets of a class
+(:mod:`~mtshapelets.learning.further`) and the count caps.  Detection and
+streaming read the same :func:`rules` (:mod:`mtshapelets.detector`).
 """
 
 from __future__ import annotations
@@ -21,24 +22,19 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._bank import SeriesBank
-from mtshapelets._disjunction import class_shapelets, extend, union_events, union_gap, unions
-from mtshapelets._search import POOLED, MatchRule, SearchParams, SearchResult, match_counts
-from mtshapelets.detection import apply_cap, detect_shapelet
-from mtshapelets.shapelet import Event
-from mtshapelets.streaming import StreamingDetector, StreamRules
+from mtshapelets.detection import detect_how
+from mtshapelets.learning.further import extend
+from mtshapelets.learning.selection import match_counts
+from mtshapelets.learning.state import POOLED, MatchRule, SearchParams, SearchResult
 
 __all__ = [
     "METHODS",
-    "caps_in_force",
-    "detect_events",
-    "detect_how",
     "fit_caps",
     "fit_more",
     "match_rule",
     "rules",
     "search_params",
-    "streaming_detector",
-    "transform",
+    "set_fitted",
 ]
 
 #: the learners: their selection, detection rule, count cap, shapelets per class, d_max
@@ -104,9 +100,9 @@ def search_params(
 ) -> SearchParams:
     """Return ``base`` with the near-tie fields when the selection keeps near-ties.
 
-    ``selection="count"`` or ``"nearest"`` (:data:`~mtshapelets._search.POOLED`).
+    ``selection="count"`` or ``"nearest"`` (:data:`~mtshapelets.learning.state.POOLED`).
     With ``stamps`` (``supervision="timestamps"``) the near-ties are kept
-    whatever the selection and scored by place (:mod:`mtshapelets._supervision`).
+    whatever the selection and scored by place (:mod:`mtshapelets.learning.timestamps`).
     """
     rules_ = rules(params)
     if rules_["selection"] not in POOLED and stamps is None:
@@ -160,84 +156,6 @@ def fit_caps(
         pos = np.array([c in lab for lab in label_sets])
         caps[c] = max(1, int(counts[pos].max()))
     return {c: caps[c] for c in found.shapelets}
-
-
-def caps_in_force(det: Any, rules_: Mapping[str, Any]) -> dict[str, int]:
-    """Return the fitted caps of ``det`` when the count cap is on (else none)."""
-    return getattr(det, "count_caps_", {}) if rules_["count_cap"] else {}
-
-
-def detect_events(det: Any, t: np.ndarray) -> list[Event]:
-    """Return every event of every class of fitted ``det`` in series ``t``, by index then label."""
-    params = det.get_params()
-    rules_ = rules(params)
-    caps = caps_in_force(det, rules_)
-    events: list[Event] = []
-    how = detect_how(det, rules_)
-    for c in det.classes_:
-        shps = class_shapelets(det, c)
-        if len(shps) == 1:
-            found = detect_shapelet(shps[0], t, **how)
-        else:  # the union of the class's shapelets, near-coincident events merged
-            found = union_events([detect_shapelet(s, t, **how) for s in shps], union_gap(shps))
-        events.extend(apply_cap(found, caps.get(c)))
-    events.sort(key=lambda e: (e.index, e.label))
-    return events
-
-
-def detect_how(det: Any, rules_: Mapping[str, Any], sigma_min: Any = None) -> dict[str, Any]:
-    """Return the keywords of :func:`~mtshapelets.detection.detect_shapelet` for fitted ``det``."""
-    return {
-        "sigma_min": det.sigma_min_ if sigma_min is None else sigma_min,
-        "metric": det.metric,
-        "minima_window": float(det.minima_window),
-        "rule": rules_["detection"],
-        "merge_window": float(det.merge_window),
-    }
-
-
-def streaming_detector(det: Any) -> StreamingDetector:
-    """Return the online detector of fitted ``det`` (the cap's causal counterpart included)."""
-    rules_ = rules(det.get_params())
-    caps = caps_in_force(det, rules_)
-    shps = [s for c in det.classes_ for s in class_shapelets(det, c)]
-    return StreamingDetector(
-        shps,
-        sigma_min=det.sigma_min_,
-        metric=det.metric,
-        minima_window=float(det.minima_window),
-        n_dims=det.n_dims_,
-        rules=StreamRules(
-            rules_["detection"],
-            float(det.merge_window),
-            [caps.get(s.label) for s in shps],
-            unions(det) or None,
-        ),
-    )
-
-
-def transform(det: Any, series: list[np.ndarray]) -> np.ndarray:
-    """BMD ``(N, n_classes)`` of every class's shapelet of fitted ``det`` to checked ``series``.
-
-    A class with several shapelets gets ``delta_1 * min_i(BMD_i / delta_i)``: below
-    its first shapelet's ``delta`` exactly when one of its shapelets matches.
-    """
-    out = np.empty((len(series), len(det.classes_)))
-    if not series:
-        return out
-    euclid = det.metric == "euclidean"
-    bank = SeriesBank(series, det.sigma_min_)
-    for k, c in enumerate(det.classes_):
-        shps = class_shapelets(det, c)
-        for i, s in enumerate(shps):
-            q = np.ascontiguousarray(s.values.T[None])
-            bmd = bank.bmd(q, np.array(s.dims, dtype=np.int64), euclid)[0]
-            if i == 0:
-                out[:, k] = bmd
-                continue
-            scale = shps[0].delta / s.delta if s.delta > 0 else np.inf
-            out[:, k] = np.minimum(out[:, k], bmd * scale)
-    return out
 
 
 def set_fitted(

@@ -8,7 +8,7 @@ what the class's shapelets so far miss:
    which the shapelets found so far give no event (``supervision="presence"``)
    or, with ``supervision="timestamps"``, the labelled events of ``c`` that no
    event of the union matches (Alg. 7's matching);
-2. a search (:func:`mtshapelets._search.search`, unchanged) for ``c`` alone in
+2. a search (:func:`mtshapelets.learning.search.search`, unchanged) for ``c`` alone in
    which only the uncovered data is positive: every other episode, those the
    class's shapelets already cover included, is negative (with time stamps
    the covered events are dropped, so a match on one counts against the
@@ -18,109 +18,34 @@ what the class's shapelets so far miss:
    episode with presence labels, per event with time stamps).
 
 Detection of a class with several shapelets is the **union** of its
-shapelets' events (:func:`union_events`): all events sorted by index, and an
-event closer than :func:`union_gap` samples to the previous kept one is the
-same event (dropped).  The count cap applies after the union.  The merge is
-causal (each event is decided by the kept events before it), which lets the
-stream reproduce it exactly (:class:`UnionBuffer`).
+shapelets' events (:func:`mtshapelets.detection.union_events`): all events
+sorted by index, and an event closer than :func:`~mtshapelets.detection.union_gap`
+samples to the previous kept one is the same event (dropped).  The count cap
+applies after the union.  The merge is causal (each event is decided by the
+kept events before it), which lets the stream reproduce it exactly
+(:class:`mtshapelets.streaming.unions.UnionBuffer`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from mtshapelets._matching import match_events
-from mtshapelets._search import SearchParams, search
-from mtshapelets._supervision import Stamps
-from mtshapelets.detection import detect_shapelet
+from mtshapelets.detection import detect_shapelet, union_events, union_gap
+from mtshapelets.learning.matching import match_events
+from mtshapelets.learning.search import search
+from mtshapelets.learning.state import SearchParams
+from mtshapelets.learning.timestamps import Stamps
 from mtshapelets.shapelet import Event, Shapelet
 
-__all__ = [
-    "MIN_COVER",
-    "UnionBuffer",
-    "class_shapelets",
-    "extend",
-    "match_windows",
-    "union_events",
-    "union_gap",
-    "unions",
-]
+__all__ = ["MIN_COVER", "extend"]
 
 #: a further shapelet must cover at least this many training episodes the
 #: class's shapelets so far miss
 MIN_COVER = 2
-
-
-def union_gap(shapelets: Sequence[Shapelet]) -> int:
-    """Events of one class at most this many samples after a kept one are dropped.
-
-    Half the longest shapelet of the class.
-
-    Examples
-    --------
-    >>> s = [Shapelet("a", np.zeros((l, 1)), (0,), 1.0, 1.0, 0.0) for l in (16, 33)]
-    >>> union_gap(s)
-    16
-    """
-    return max(s.length for s in shapelets) // 2
-
-
-def union_events(found: Sequence[Iterable[Event]], gap: int) -> list[Event]:
-    """Return the union of the events of one class's shapelets (``found``, in rank order).
-
-    Events are taken by index (the earlier-ranked shapelet first on equal
-    indices); one within ``gap`` samples after the last kept event is the
-    same event and is dropped.
-
-    Examples
-    --------
-    >>> a = [Event("c", 10, 0.1), Event("c", 50, 0.2)]
-    >>> b = [Event("c", 14, 0.0), Event("c", 90, 0.3)]
-    >>> [e.index for e in union_events([a, b], gap=8)]
-    [10, 50, 90]
-    """
-    order = sorted(
-        ((e.index, r, k, e) for r, evs in enumerate(found) for k, e in enumerate(evs)),
-        key=lambda t: t[:3],
-    )
-    out: list[Event] = []
-    last = None
-    for idx, _, _, e in order:
-        if last is None or idx - last > gap:
-            out.append(e)
-            last = idx
-    return out
-
-
-def class_shapelets(det: Any, c: str) -> tuple[Shapelet, ...]:
-    """Return the shapelets of class ``c`` of fitted ``det``: the first, then the further ones."""
-    return (det.shapelets_[c], *getattr(det, "more_shapelets_", {}).get(c, ()))
-
-
-def match_windows(det: Any) -> dict[str, int]:
-    """Per class of fitted ``det``, the ``len(s)`` of Alg. 7's matching: its longest shapelet.
-
-    With one shapelet per class, that shapelet's length; a union's event
-    comes from any of its shapelets, so the longest one's window is used.
-
-    Examples
-    --------
-    >>> s = [Shapelet("a", np.zeros((l, 1)), (0,), 1.0, 1.0, 0.0) for l in (16, 33)]
-    >>> det = type("D", (), {"shapelets_": {"a": s[0]}, "more_shapelets_": {"a": s[1:]}})()
-    >>> match_windows(det)
-    {'a': 33}
-    """
-    return {c: max(s.length for s in class_shapelets(det, c)) for c in det.shapelets_}
-
-
-def unions(det: Any) -> dict[str, int]:
-    """Per class with several shapelets, its :func:`union_gap` (empty: none has)."""
-    more = getattr(det, "more_shapelets_", {})
-    return {c: union_gap(class_shapelets(det, c)) for c in det.classes_ if more.get(c)}
 
 
 def _detect_all(shp: Shapelet, series: list[np.ndarray], how: Mapping[str, Any]) -> list:
@@ -258,57 +183,3 @@ def extend(
             more[c] = tuple(shps[1:])
             counts[c] = np.array([len(h) for h in _union_all(per_shp, union_gap(shps))])
     return more, counts
-
-
-class UnionBuffer:
-    """The stream's side of :func:`union_events`: holds a class's events until they are final.
-
-    An event of a class with several shapelets is final once no shapelet of
-    the class can still report an event at or before its index; the stream
-    computes that bound per class from its state (``bounds`` of
-    :meth:`release`).  Final events are merged in index order exactly as
-    :func:`union_events` does, then capped per class.
-
-    Parameters
-    ----------
-    gaps : mapping of str to int
-        Per class with several shapelets, its :func:`union_gap`.
-    caps : mapping of str to (int or None)
-        Per such class, its count cap (``None``: none).
-    """
-
-    def __init__(self, gaps: Mapping[str, int], caps: Mapping[str, int | None]) -> None:
-        self.gaps = dict(gaps)
-        self.caps = dict(caps)
-        self.pending: list[tuple] = []
-        self.last: dict[str, int] = {}
-        self.emitted: dict[str, int] = {}
-
-    def reset(self) -> None:
-        """Forget everything (a new series)."""
-        self.pending = []
-        self.last = {}
-        self.emitted = {}
-
-    def release(self, bounds: Mapping[str, float], at: int) -> list[tuple]:
-        """Return the pending events ``(at, index, label, distance, shapelet)`` now final.
-
-        An event is final when its index is below its class's bound; it is
-        reported as confirmed by sample ``at``.
-        """
-        ready = [e for e in self.pending if e[1] < bounds[e[2]]]
-        if not ready:
-            return []
-        self.pending = [e for e in self.pending if not e[1] < bounds[e[2]]]
-        out = []
-        for e in sorted(ready, key=lambda e: (e[1], e[4])):
-            lab = e[2]
-            last = self.last.get(lab)
-            if last is not None and e[1] - last <= self.gaps[lab]:
-                continue
-            self.last[lab] = e[1]
-            self.emitted[lab] = self.emitted.get(lab, 0) + 1
-            cap = self.caps.get(lab)
-            if cap is None or self.emitted[lab] <= cap:
-                out.append((max(at, e[0]), e[1], lab, e[3], e[4]))
-        return out

@@ -20,7 +20,7 @@ the one that best separates ``c`` from its nearest other class:
 Without a nearest class the gain-best candidate wins, as with
 ``selection="gain"``.  Only the choice among candidates changes, never the
 thresholds or detection, so streaming equals offline detection as for the
-gain selection.  :mod:`mtshapelets._search` calls :func:`select_nearest`
+gain selection.  :mod:`mtshapelets.learning.search` calls :func:`select_nearest`
 once per class after the search.
 """
 
@@ -32,8 +32,8 @@ from typing import Any
 import numpy as np
 
 from mtshapelets._bank import SeriesBank
+from mtshapelets.learning.thresholds import information_gain
 from mtshapelets.shapelet import Shapelet, by_shape
-from mtshapelets.threshold import information_gain
 
 __all__ = ["PAIR_WEIGHT", "nearest_class", "pair_gain", "pool_distances", "select_nearest"]
 

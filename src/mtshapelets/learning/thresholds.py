@@ -1,4 +1,9 @@
-"""Public face of Alg. 3: the distance threshold of one candidate shapelet."""
+"""Alg. 3: the distance threshold of one candidate shapelet, and its information gain.
+
+The search thresholds candidates a chunk at a time with the kernel
+(:func:`mtshapelets._kernels.threshold.train_rows`);
+:func:`train_threshold` is the same rule for one candidate's distances.
+"""
 
 from __future__ import annotations
 
@@ -16,6 +21,9 @@ _KINDS = {
     _kt.KIND_NO_CROSSING: "no-crossing",
     _kt.KIND_DEGENERATE: "degenerate",
 }
+
+#: the search's names of every kernel threshold kind (a pruned candidate has none)
+THRESHOLD_KINDS = {**_KINDS, _kt.KIND_PRUNED: "pruned"}
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ with ``tune`` set hands over to :func:`fit_tuned`: every point of the grid
 (:func:`mtshapelets._params.tune_points`) is fitted on the training part of
 each of ``tune_folds`` stratified inner folds of the *training data only* and
 scored on the inner test part by the class-averaged event F1 of its
-detections (Alg. 7 matching, :mod:`mtshapelets._matching`; counts pooled over
+detections (Alg. 7 matching, :mod:`mtshapelets.learning.matching`; counts pooled over
 the inner folds, one F1 per class, the unweighted mean over classes).  The
 best point (the earlier one on a tie) is refitted on all training data, and
 its learned state becomes the estimator's, together with ``tuned_params_``
@@ -37,12 +37,12 @@ from typing import Any
 
 import numpy as np
 
-from mtshapelets._disjunction import match_windows
-from mtshapelets._matching import match_events
 from mtshapelets._params import tune_grid, tune_points
-from mtshapelets._validation import TrainingData
 from mtshapelets.dataset import Dataset
+from mtshapelets.detection import match_windows
 from mtshapelets.errors import DataError, MtsError
+from mtshapelets.learning.checks import TrainingData
+from mtshapelets.learning.matching import match_events
 
 __all__ = [
     "INNER_SEED",
