@@ -8,7 +8,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = SRC / "mtshapelets"
 #: the layers above the core; the core never imports them, not even lazily
-UPPER = ("io", "evaluation", "plotting", "cli", "report", "sweep", "__main__")
+UPPER = ("io", "evaluation", "plotting", "cli", "report", "ros2", "sweep", "__main__")
 
 
 def _modules():

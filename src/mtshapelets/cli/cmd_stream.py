@@ -52,7 +52,6 @@ Input, one of:
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import warnings
@@ -61,30 +60,22 @@ from typing import IO, Any
 
 import numpy as np
 
+from mtshapelets.cli._online import (
+    Printer,
+    TimedFeed,
+    add_max_gap_argument,
+    add_rate_argument,
+    count_cap_note,
+    gap_note,
+    model_rate,
+    positive_rate,
+    wrench_columns,
+)
+
 HELP = "detect events online: feed a bag or CSV lines on stdin, print events as JSON lines"
 
 #: Samples fed per update when the whole recording is already in memory (a bag).
 BAG_BLOCK = 256
-
-
-def _rate(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive rate in Hz, got {text!r}")
-    return value
-
-
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not value > 0:  # inf allowed: fill every gap
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -105,16 +96,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--bag-rate",
-        type=_rate,
+        type=positive_rate,
         metavar="HZ",
         help="rate of the bag's messages in Hz (default: estimated from their stamps)",
     )
-    parser.add_argument(
-        "--rate",
-        type=_rate,
-        metavar="HZ",
-        help="sampling rate of the model in Hz (default: the model's, else 25)",
-    )
+    add_rate_argument(parser)
     parser.add_argument(
         "--clock",
         choices=("auto", "sensor", "samples"),
@@ -122,25 +108,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="place samples by their times (sensor) or count them (samples); auto: sensor "
         "for a bag or a model that stores its rate",
     )
-    parser.add_argument(
-        "--max-gap",
-        type=_seconds,
-        metavar="S",
-        help="longest gap between two samples that is filled in; a longer one resets the "
-        "detector (default: twice the longest shapelet, in seconds)",
-    )
-
-
-def _model_rate(det: Any, override: float | None) -> float:
-    if override is not None:
-        return override
-    from mtshapelets._config import DEFAULT_RATE_HZ
-
-    for name in ("rate_", "rate"):
-        value = getattr(det, name, None)
-        if isinstance(value, int | float) and math.isfinite(value) and value > 0:
-            return float(value)
-    return DEFAULT_RATE_HZ
+    add_max_gap_argument(parser)
 
 
 def _clock(args: argparse.Namespace, det: Any) -> str:
@@ -152,54 +120,6 @@ def _clock(args: argparse.Namespace, det: Any) -> str:
     rate = getattr(det, "rate_", None)
     known = isinstance(rate, int | float) and math.isfinite(rate) and rate > 0
     return "sensor" if known else "samples"
-
-
-class _Printer:
-    """Write events (and gaps) as JSON lines, flushing each so a pipe sees it at once."""
-
-    def __init__(self, out: IO[str], rate: float) -> None:
-        self.out = out
-        self.rate = rate
-        self.count = 0
-
-    def _write(self, rec: dict[str, Any]) -> None:
-        self.out.write(json.dumps(rec) + "\n")
-        self.out.flush()
-
-    def __call__(self, events: Iterable[Any], index0: int = 0, times: Any = None) -> None:
-        """Print events; ``times`` maps an event to its time in seconds (default index/rate)."""
-        for e in events:
-            time_s = e.index / self.rate if times is None else times(e)
-            self._write(
-                {
-                    "label": e.label,
-                    "index": index0 + int(e.index),
-                    "time_s": time_s,
-                    "distance": float(e.distance),
-                    "latency_s": e.latency / self.rate,
-                }
-            )
-            self.count += 1
-
-    def gap(self, start_s: float, end_s: float, index: int, missing: int) -> None:
-        """Print a gap that reset the detector."""
-        self._write(
-            {
-                "gap": True,
-                "start_s": start_s,
-                "end_s": end_s,
-                "duration_s": end_s - start_s,
-                "index": int(index),
-                "missing": int(missing),
-            }
-        )
-
-
-def _gap_note(start_s: float, end_s: float, max_gap: float) -> str:
-    return (
-        f"gap of {end_s - start_s:.3f} s after {start_s:.3f} s is longer than the max gap "
-        f"{max_gap:.3g} s: detector reset\n"
-    )
 
 
 def _csv_rows(
@@ -268,16 +188,9 @@ def _read_bag(path: str, topic: str | None, n_dims: int) -> tuple[Any, np.ndarra
             raise DataError(
                 f"--bag needs --topic T unless the bag has one wrench topic: {exc}"
             ) from None
+    columns = wrench_columns(n_dims, "a wrench bag")
     rec = read_wrench_bag(path, topic)
-    if n_dims == 3:
-        series = np.asarray(rec.forces, dtype=np.float64)
-    elif n_dims == 6:
-        series = np.hstack([rec.forces, rec.torques]).astype(np.float64)
-    else:
-        raise DataError(
-            f"the model has {n_dims} dimensions; a wrench bag gives 3 (forces) or 6 (wrench)"
-        )
-    return rec, series
+    return rec, np.ascontiguousarray(rec.wrench[:, columns], dtype=np.float64)
 
 
 def _bag_by_count(rec: Any, series: np.ndarray, rate: float, bag_rate: float | None) -> np.ndarray:
@@ -291,7 +204,7 @@ def _bag_by_count(rec: Any, series: np.ndarray, rate: float, bag_rate: float | N
     return np.ascontiguousarray(resample(series, rate_in, rate), dtype=np.float64)
 
 
-def _stream_bag(args: argparse.Namespace, det: Any, rate: float, printer: _Printer) -> None:
+def _stream_bag(args: argparse.Namespace, det: Any, rate: float, printer: Printer) -> None:
     rec, series = _read_bag(args.bag, args.topic, det.n_dims_)
     stream = det.stream()
     if _clock(args, det) == "samples":
@@ -318,7 +231,7 @@ def _stream_bag(args: argparse.Namespace, det: Any, rate: float, printer: _Print
             start, end = float(times[cuts[k - 1]]) - t0, float(times[cuts[k - 1] + 1]) - t0
             missing = seg.index - segments[k - 1].index - segments[k - 1].values.shape[0]
             printer.gap(start, end, seg.index, max(0, missing))
-            sys.stderr.write(f"{args.bag} {rec.topic}: " + _gap_note(start, end, max_gap))
+            sys.stderr.write(f"{args.bag} {rec.topic}: " + gap_note(start, end, max_gap) + "\n")
 
         def when(e: Any, seg: Any = seg) -> float:
             return float(seg.times[e.index]) - t0
@@ -328,45 +241,26 @@ def _stream_bag(args: argparse.Namespace, det: Any, rate: float, printer: _Print
         printer(stream.finish(), seg.index, when)
 
 
-def _stream_csv(args: argparse.Namespace, det: Any, rate: float, printer: _Printer) -> None:
-    from mtshapelets.errors import TimeStampWarning
+def _stream_csv(args: argparse.Namespace, det: Any, rate: float, printer: Printer) -> None:
     from mtshapelets.streaming import StreamingDetector
 
     sensor = _clock(args, det) == "sensor"
     stream = StreamingDetector.from_model(det, rate=rate, max_gap=args.max_gap)
+    feed = TimedFeed(stream, printer, lambda note: sys.stderr.write(note + "\n"))
     src = _open_input(args.input)
-    t0: float | None = None
-    n_gaps = 0
-
-    def when(e: Any) -> float:
-        return e.time - t0
-
     try:
         for no, t, row in _csv_rows(iter(src.readline, ""), stream.n_dims, sys.stderr):
-            if not sensor:
+            if sensor:
+                feed.feed(row, t, f"line {no}")
+            else:
                 printer(stream.update(row))
-                continue
-            if t0 is None:
-                t0 = t
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always", TimeStampWarning)
-                events = stream.update(row, t)
-            for w in caught:
-                sys.stderr.write(f"line {no}: {w.message}\n")
-            gaps = stream.gaps
-            for g in gaps[n_gaps:]:
-                printer([e for e in events if e.index < g.index], 0, when)
-                events = [e for e in events if e.index >= g.index]
-                printer.gap(g.start - t0, g.end - t0, g.index, g.missing)
-                sys.stderr.write(
-                    f"line {no}: " + _gap_note(g.start - t0, g.end - t0, stream.max_gap)
-                )
-            n_gaps = len(gaps)
-            printer(events, 0, when)
     finally:
         if src is not sys.stdin:
             src.close()
-    printer(stream.finish(), 0, when if sensor else None)
+    if sensor:
+        feed.finish()
+    else:
+        printer(stream.finish())
 
 
 def _open_input(name: str) -> IO[str]:
@@ -387,15 +281,11 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--bag-rate needs --bag FILE")
 
     det = ShapeletEventDetector.load(args.model)
-    rate = _model_rate(det, args.rate)
-    if det.rules()["count_cap"] and getattr(det, "count_caps_", {}):
-        # the offline cap needs the whole episode: say what runs instead
-        sys.stderr.write(
-            "note: the model's per-episode count cap keeps the events of smallest distance of "
-            "a whole episode; a stream cannot wait for those, so it keeps each class's first "
-            "events up to the cap since the stream began or last reset (a gap)\n"
-        )
-    printer = _Printer(sys.stdout, rate)
+    rate = model_rate(det, args.rate)
+    note = count_cap_note(det)
+    if note is not None:
+        sys.stderr.write(note + "\n")
+    printer = Printer(sys.stdout, rate)
     # a reader that goes away (`| head`) ends the stream quietly in cli.main
     if args.bag is not None:
         _stream_bag(args, det, rate, printer)

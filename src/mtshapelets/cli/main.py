@@ -26,6 +26,8 @@ SUBCOMMANDS: dict[str, str] = {
     "sweep": "mtshapelets.cli.cmd_sweep",
     "demo": "mtshapelets.cli.cmd_demo",
     "warmup": "mtshapelets.cli.cmd_warmup",
+    "ros2": "mtshapelets.cli.cmd_ros2",
+    "ros2-play": "mtshapelets.cli.cmd_ros2_play",
 }
 
 EXIT_USAGE = 2
