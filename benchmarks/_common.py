@@ -511,6 +511,7 @@ def dataset_file(
     *,
     use_cache: bool = True,
     dims: int = 3,
+    scenario: str = "default",
 ) -> DataRef:
     """Make (or reuse) the benchmark data set and return where it lies.
 
@@ -519,10 +520,11 @@ def dataset_file(
     460 episodes takes tens of seconds); if the simulator is not importable a
     synthetic set of the same size stands in and the rows say "synthetic".
     ``quick`` always uses a small synthetic set (:data:`QUICK_EPISODES`).
-    ``dims=6``: the simulated wrench (``simulate_wiping(..., dims=6)``).
+    ``dims=6``: the simulated wrench (``simulate_wiping(..., dims=6)``);
+    ``scenario="hard"``: the hard scenario (``simulate_wiping(..., scenario="hard")``).
     """
     digest = None if quick else _simulator_hash()
-    tag = "" if dims == 3 else f"-{dims}d"
+    tag = ("" if dims == 3 else f"-{dims}d") + ("" if scenario == "default" else f"-{scenario}")
     if digest is None:
         n, lengths = (QUICK_EPISODES, QUICK_LENGTHS) if quick else (n_episodes, (90, 140))
         key = f"synthetic-{n}-{lengths[0]}-{lengths[1]}-seed{seed}{tag}"
@@ -535,9 +537,12 @@ def dataset_file(
     if not (use_cache and path.exists()):
         from mtshapelets.simulation import simulate_wiping
 
-        log(f"simulating {n_episodes} wiping episodes (seed {seed}, {dims}-D); cached as {path}")
+        log(
+            f"simulating {n_episodes} wiping episodes (seed {seed}, {dims}-D, {scenario}); "
+            f"cached as {path}"
+        )
         t0 = time.perf_counter()
-        ds = simulate_wiping(n_episodes=n_episodes, seed=seed, dims=dims)
+        ds = simulate_wiping(n_episodes=n_episodes, seed=seed, dims=dims, scenario=scenario)
         _atomic_save(ds, path)
         log(f"simulated in {time.perf_counter() - t0:.1f} s")
     return DataRef(str(path), "simulated", n_episodes, seed, key)

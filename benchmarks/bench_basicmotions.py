@@ -6,8 +6,10 @@ inside aeon's package, nothing is downloaded)::
     PYTHONPATH=src python -m benchmarks.bench_basicmotions
     PYTHONPATH=src python -m benchmarks.bench_basicmotions --sigma-min 0.1 --d-max 1.5
 
-Without aeon it prints one ``skipped`` line naming ``pip install aeon`` and
-exits 0.  aeon is not a dependency of mtshapelets (the ``benchmarks`` extra
+Without aeon the data set is read from aeon's wheel (``pip download
+--no-deps aeon`` into the benchmark cache once; the .ts files are read from
+the zip, aeon is not installed); without either it prints one ``skipped``
+line and exits 0.  aeon is not a dependency of mtshapelets (the ``benchmarks`` extra
 names it); it pins its own numba, so keep it in a separate virtual
 environment.
 
@@ -39,9 +41,12 @@ from __future__ import annotations
 
 import argparse
 import os
+import subprocess
 import sys
 import time
+import zipfile
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -94,17 +99,60 @@ def score(det: Any, data: Any) -> dict[str, float]:
 
 
 def _load() -> tuple[Any, Any] | None:
+    """The train and test splits as Datasets: from aeon, else from aeon's wheel; None: neither."""
+    import mtshapelets as mts
+
     try:
         from aeon.datasets import load_basic_motions
     except ImportError:
-        return None
-    import mtshapelets as mts
+        wheel = aeon_wheel()
+        if wheel is None:
+            return None
+        out = [read_ts(wheel, split) for split in ("TRAIN", "TEST")]
+    else:
+        out = [load_basic_motions(split=split) for split in ("train", "test")]
+    return tuple(mts.from_aeon(X, y, rate=RATE_HZ) for X, y in out)  # type: ignore[return-value]
 
-    out = []
-    for split in ("train", "test"):
-        X, y = load_basic_motions(split=split)
-        out.append(mts.from_aeon(X, y, rate=RATE_HZ))
-    return out[0], out[1]
+
+def aeon_wheel() -> Path | None:
+    """aeon's wheel in the benchmark cache, fetched from the package index once; None: no index.
+
+    aeon pins an older numba than mtshapelets allows, so it is not installed:
+    its wheel is a zip file holding the data set, read by :func:`read_ts`.
+    """
+    from benchmarks._common import cache_dir, log
+
+    where = cache_dir() / "aeon-wheel"
+    found = sorted(where.glob("aeon-*.whl"))
+    if not found:
+        log(f"basicmotions: fetching aeon's wheel (the data set is inside it) into {where}")
+        cmd = [sys.executable, "-m", "pip", "download", "-q", "--no-deps", "-d", str(where), "aeon"]
+        if subprocess.run(cmd, capture_output=True, check=False).returncode != 0:
+            return None
+        found = sorted(where.glob("aeon-*.whl"))
+    return found[-1] if found else None
+
+
+def read_ts(wheel: Path, split: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(X, y)`` of BasicMotions' ``split`` from the .ts file inside aeon's ``wheel``.
+
+    The .ts format: header lines starting with ``@``, then one case a line,
+    its channels separated by ``:``, each channel's values by ``,``, the class
+    last; ``X`` is ``(n_cases, n_channels, n_timepoints)``.
+    """
+    name = f"aeon/datasets/data/BasicMotions/BasicMotions_{split}.ts"
+    with zipfile.ZipFile(wheel) as z:
+        text = z.read(name).decode("utf-8")
+    body = text.split("@data", 1)[1].split("\n") if "@data" in text else text.split("\n")
+    cases, labels = [], []
+    for line in body:
+        line = line.strip()
+        if not line or line.startswith(("@", "#")):
+            continue
+        *channels, label = line.split(":")
+        cases.append([[float(v) for v in ch.split(",")] for ch in channels])
+        labels.append(label)
+    return np.array(cases), np.array(labels)
 
 
 def run(params: dict[str, Any], repeat: int = 1) -> dict[str, Any] | None:

@@ -9,13 +9,19 @@ Benchmarks (``--only`` names):
 * ``fit`` -- one 90 % fit of the default simulated set: time, candidates, RSS;
 * ``fit6d`` -- the 90 % fit of the 6-D simulated wrench beside the 3-D one,
   one process: both times, their ratio, peak RSS;
+* ``scenarios`` -- paper mode and the default learner on BasicMotions, the
+  hard and the 6-D scenario: seconds, candidates, their ratio (issue 22);
+* ``load`` -- the fit with two busy processes on the machine, default threads
+  against ``n_jobs=1`` under the same load (issue 22);
 * ``cv`` -- a full 10-fold cross-validation: wall time, precision, recall;
 * ``cv-tune`` -- ``evaluate --tune`` (the ``auto`` grid): nested 10-fold, wall
   time (issue 12: under 10 minutes on 2 cores), precision, recall, choices;
 * ``table2`` -- Table II, four prunings x 10 % / 90 % training (the
   no-pruning 90 % row only with ``--full``);
 * ``startup`` -- second ``mtshapelets fit`` starts learning from the numba cache;
-* ``streaming`` -- online detection (``benchmarks/bench_streaming.py``), if present.
+* ``streaming`` -- online detection (``benchmarks/bench_streaming.py``), if present;
+* ``ros2`` -- the ROS 2 node live over DDS (``benchmarks/bench_ros2.py``): added
+  latency, the highest input rate it keeps up with (skipped without cyclonedds).
 
 ``--quick`` uses tiny sizes (seconds; the smoke test runs it) and writes to a
 temporary file unless ``--output`` is given, so it never replaces real figures.
@@ -36,7 +42,19 @@ from typing import Any
 from benchmarks import _common
 from benchmarks._common import format_table, log, row
 
-NAMES = ("bmd", "fit", "fit6d", "cv", "cv-tune", "table2", "startup", "streaming")
+NAMES = (
+    "bmd",
+    "fit",
+    "fit6d",
+    "scenarios",
+    "load",
+    "cv",
+    "cv-tune",
+    "table2",
+    "startup",
+    "streaming",
+    "ros2",
+)
 NEEDS_DATA = frozenset({"fit", "fit6d", "cv", "cv-tune", "table2"})
 
 
@@ -79,6 +97,13 @@ def _run_streaming(quick: bool, **_: Any) -> dict[str, Any]:
     return {"figures": figures, "rows": _streaming_rows(result)}
 
 
+def _run_ros2(quick: bool, **_: Any) -> dict[str, Any]:
+    from benchmarks.bench_ros2 import run
+
+    result = run(quick)
+    return {"figures": result["figures"], "rows": result["rows"]}
+
+
 def _runner(name: str) -> Any:
     if name == "bmd":
         from benchmarks.bench_bmd import run
@@ -86,6 +111,10 @@ def _runner(name: str) -> Any:
         from benchmarks.bench_fit import run_fit as run
     elif name == "fit6d":
         from benchmarks.bench_fit import run_fit6d as run
+    elif name == "scenarios":
+        from benchmarks.bench_users import run_scenarios as run
+    elif name == "load":
+        from benchmarks.bench_users import run_load as run
     elif name == "cv":
         from benchmarks.bench_fit import run_cv as run
     elif name == "cv-tune":
@@ -94,6 +123,8 @@ def _runner(name: str) -> Any:
         from benchmarks.bench_table2 import run
     elif name == "startup":
         from benchmarks.bench_startup import run
+    elif name == "ros2":
+        run = _run_ros2
     else:
         run = _run_streaming
     return run

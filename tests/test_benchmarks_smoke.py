@@ -16,16 +16,15 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:  # `benchmarks` is a top-level package of the repo
     sys.path.insert(0, str(ROOT))
 
-from benchmarks import _common, bench_bmd, bench_fit, bench_startup, bench_table2  # noqa: E402
+from benchmarks import (  # noqa: E402
+    _common,
+    bench_bmd,
+    bench_fit,
+    bench_startup,
+    bench_table2,
+    bench_users,
+)
 from benchmarks import run as bench_run  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _passive_omp(monkeypatch):
-    # Spawned children inherit this: on a loaded 2-core machine OpenMP's
-    # spin-waiting threads make tiny parallel fits 10x slower, which only
-    # makes this test slow, not different.
-    monkeypatch.setenv("OMP_WAIT_POLICY", "PASSIVE")
 
 
 @pytest.fixture(scope="module")
@@ -135,6 +134,24 @@ def test_bench_fit6d_quick(quick_data):
     assert any("6-D / 3-D" in r["measurement"] for r in out["rows"])
 
 
+def test_bench_scenarios_quick():
+    out = bench_users.run_scenarios(True, timeout=300)
+    got = out["figures"]["default"]
+    for learner in ("paper", "default"):
+        assert got[learner]["fit_s"] == min(got[learner]["fit_times_s"]) > 0
+        assert got[learner]["n_candidates"] > 0
+    ratio = got["default"]["fit_s"] / got["paper"]["fit_s"]
+    assert any(f"{ratio:.2f}x time" in r["value"] for r in out["rows"])
+
+
+def test_bench_load_quick():
+    out = bench_users.run_load(True, timeout=300)
+    got = out["figures"]["default"]
+    assert len(got["threads"]["fit_times_s"]) == len(got["one"]["fit_times_s"]) == 3
+    assert got["threading_layer"]
+    assert any("n_jobs=1" in r["measurement"] for r in out["rows"])
+
+
 def test_bench_cv_quick(quick_data):
     out = bench_fit.run_cv(True, quick_data, timeout=300)
     f = out["figures"]
@@ -215,3 +232,36 @@ def test_compare_cv_flags_changed_counts():
     assert bench_run._compare_cv(prev, moved)["status"] == "changed"
     other_data = {**cv, "data": {"key": "other"}}
     assert bench_run._compare_cv(prev, other_data) is None
+
+
+def test_ros2_rows_and_verdict():
+    from benchmarks import bench_ros2
+
+    def fig(rate, tail, complete=True, achieved=None):
+        return bench_ros2._verdict(
+            {
+                "rate_hz": rate,
+                "achieved_hz": rate if achieved is None else achieved,
+                "events": 10,
+                "events_expected": 10,
+                "complete": complete,
+                "lost": False,
+                "latency_ms_median": 0.7,
+                "latency_ms_p99": 3.0,
+                "latency_ms_tail_median": tail,
+                "node_cpu_percent": 12.0,
+            }
+        )
+
+    assert fig(1000.0, 0.8)["sustained"]
+    assert not fig(4000.0, 80.0)["sustained"]  # a backlog that grew
+    assert not fig(4000.0, 0.8, complete=False)["sustained"]
+    assert fig(32000.0, 0.8, achieved=20000.0)["publisher_limited"]
+    steps = [fig(1000.0, 0.8), fig(2000.0, 0.9), fig(4000.0, 80.0)]
+    main = {"latency": [fig(1000.0, 0.8), fig(2000.0, 0.9)], "ladder": steps}
+    rows = bench_ros2._rows({"classes": 10, "block64": main, "relay": main})
+    assert all(r["benchmark"] == "ros2" for r in rows)
+    top = next(r for r in rows if r["measurement"].startswith("highest input rate sustained, 10"))
+    assert top["value"] == "2,000 Hz" and top["status"] == "ok"
+    assert "at 4,000 Hz" in top["measurement"]
+    assert sum(r["status"] == "ok" for r in rows) == 5  # 2 medians, 2 p99s, the rate

@@ -33,6 +33,15 @@ NJIT_PARALLEL_FLAGS: dict[str, object] = {**NJIT_FLAGS, "parallel": True}
 #: Parallel driver with a vectorisable reduction inside.
 NJIT_PARALLEL_REDUCE_FLAGS: dict[str, object] = {**NJIT_REDUCE_FLAGS, "parallel": True}
 
+#: Environment of the threads behind numba's parallel kernels, set (where the
+#: user has not set it) before numba starts them: waiting threads sleep
+#: instead of spinning.  A spinning thread holds a core that another
+#: process needs; with every core busy, numba's OpenMP threads then wait for
+#: each other at every parallel region and a fit collapsed 12-31 times
+#: (``docs/decisions/thread-wait-policy.md``).  ``OMP_WAIT_POLICY`` is read by
+#: GNU and LLVM OpenMP, ``KMP_BLOCKTIME`` by Intel's.
+THREAD_ENVIRONMENT: dict[str, str] = {"OMP_WAIT_POLICY": "PASSIVE", "KMP_BLOCKTIME": "0"}
+
 #: Default sampling rate of an episode in Hz (the paper downsamples to 25 Hz).
 DEFAULT_RATE_HZ: float = 25.0
 
