@@ -6,12 +6,12 @@ inside aeon's package, nothing is downloaded)::
     PYTHONPATH=src python -m benchmarks.bench_basicmotions
     PYTHONPATH=src python -m benchmarks.bench_basicmotions --sigma-min 0.1 --d-max 1.5
 
-Without aeon the data set is read from aeon's wheel (``pip download
---no-deps aeon`` into the benchmark cache once; the .ts files are read from
-the zip, aeon is not installed); without either it prints one ``skipped``
-line and exits 0.  aeon is not a dependency of mtshapelets (the ``benchmarks`` extra
-names it); it pins its own numba, so keep it in a separate virtual
-environment.
+Without aeon it prints one ``skipped`` line naming ``pip install aeon`` and
+exits 0.  ``make bench`` (``benchmarks.bench_users``) reads the data set from
+aeon's wheel instead (``pip download --no-deps aeon`` into the benchmark
+cache once; the .ts files are read from the zip, aeon is not installed).
+aeon is not a dependency of mtshapelets (the ``benchmarks`` extra names it);
+it pins its own numba, so keep it in a separate virtual environment.
 
 What is measured (one process, so the first fit also loads or compiles the
 numba kernels):
@@ -98,14 +98,18 @@ def score(det: Any, data: Any) -> dict[str, float]:
     }
 
 
-def _load() -> tuple[Any, Any] | None:
-    """The train and test splits as Datasets: from aeon, else from aeon's wheel; None: neither."""
+def _load(from_wheel: bool = False) -> tuple[Any, Any] | None:
+    """The train and test splits as Datasets: from aeon; None without it.
+
+    ``from_wheel``: without aeon, from aeon's wheel (:func:`aeon_wheel`;
+    ``make bench`` does this); None without either.
+    """
     import mtshapelets as mts
 
     try:
         from aeon.datasets import load_basic_motions
     except ImportError:
-        wheel = aeon_wheel()
+        wheel = aeon_wheel() if from_wheel else None
         if wheel is None:
             return None
         out = [read_ts(wheel, split) for split in ("TRAIN", "TEST")]

@@ -54,7 +54,7 @@ def _train(case: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
     if case["name"] == "basicmotions":
         from benchmarks.bench_basicmotions import _load
 
-        loaded = _load()
+        loaded = _load(from_wheel=True)
         if loaded is None:
             raise RuntimeError("BasicMotions is not available (no aeon, no package index)")
         return loaded[0], dict(BMD_PARAMS)

@@ -106,6 +106,9 @@ class Session:
 
     Examples
     --------
+    Not run here: it needs the ``ros2`` extra (cyclonedds), and a doctest
+    must not open a DDS participant (tests/test_ros2_*.py do, on loopback).
+
     >>> from mtshapelets.ros2 import loopback_config
     >>> Session(119, loopback_config()).domain  # doctest: +SKIP
     119
