@@ -15,6 +15,9 @@ LIMITS = {"C901", "PLR0913"}
 #: simulator's numba kernel outside ``_kernels`` and its Python twin.
 NOQA_ALLOWED = {
     ("src/mtshapelets/detector.py", "def __init__("),
+    # the keyword options of one evaluation (split, runner, groups, stamped share)
+    ("src/mtshapelets/evaluation/crossval.py", "def cross_validate("),
+    ("src/mtshapelets/evaluation/curves.py", "def label_curve("),
     ("src/mtshapelets/simulation/physics.py", "def integrate("),
     ("tests/test_simulation.py", "def integrate_naive("),
 }

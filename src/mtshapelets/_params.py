@@ -805,9 +805,10 @@ PARAMS: tuple[Param, ...] = (
     ),
     _choice_param(
         "supervision",
-        ("presence", "timestamps"),
-        help="what fit learns from: presence (label sets only) or timestamps (the event times "
-        "too: candidates at them, matches scored by place)",
+        ("presence", "timestamps", "auto"),
+        help="what fit learns from: presence (label sets, and counts of label multisets), "
+        "timestamps (the event times too: candidates at them, matches scored by place) or "
+        "auto (what each episode carries: its times where it has them, presence elsewhere)",
     ),
     Param(
         "max_shapelets",

@@ -108,9 +108,10 @@ class ShapeletEventDetector(ParamsMixin):
         Most near-ties per class that the count and nearest selections compare.
     max_shapelets : int or None, default None
         Override the method's most shapelets per class (further ones cover what the first misses).
-    supervision : {"presence", "timestamps"}, default "presence"
-        Learn from label sets only, or from the event times too
-        (:mod:`mtshapelets.learning.timestamps`).
+    supervision : {"presence", "timestamps", "auto"}, default "presence"
+        Learn from label sets (and the counts of label multisets), from the
+        event times too, or from what each episode carries: its times where it
+        has them, presence elsewhere (:mod:`mtshapelets.learning.timestamps`).
     tune : True, "auto", dict or None, default None
         Pick pruning/length parameters by inner CV on the training Dataset (event
         F1), then refit; ``"auto"``: d_max 0.5/0.3 x w_ext 1s/0.6s; a dict:
@@ -247,6 +248,8 @@ class ShapeletEventDetector(ParamsMixin):
             Training episodes (a :class:`~mtshapelets.Dataset` brings labels, rate, names).
         labels : sequence of iterables of str
             The classes of each episode (no times needed); optional for a Dataset.
+            A mapping ``{label: count}`` or a list with repeats also says how
+            often each class occurred (a label multiset: sets the count cap).
         rate : float, optional
             Sampling rate in Hz, stored (``rate_``) to turn sample indices into seconds.
         dim_names : sequence of str, optional
@@ -257,7 +260,7 @@ class ShapeletEventDetector(ParamsMixin):
             ready, ``step k/n``, and once when they are scored, ``scored k/n``).
         events : sequence of mappings label -> sample indices, optional
             Per episode, its event times; read only with ``supervision="timestamps"``
-            (default: a Dataset's own events).
+            or ``"auto"`` (default: a Dataset's own events).
 
         Returns
         -------

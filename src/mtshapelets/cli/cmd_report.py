@@ -77,6 +77,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--sweep", metavar="SWEEP.json", help="add Fig. 6 from a 'mtshapelets sweep' result"
     )
+    parser.add_argument(
+        "--label-curve",
+        action="store_true",
+        help="add precision and recall against the share of training episodes with time "
+        "stamps (supervision=auto on the folds of Table I, 0/10/25/50/100%%: five more "
+        "cross-validations)",
+    )
     parser.add_argument("--title", default="mtshapelets report", help="title of the report")
     add_learning_arguments(parser)
 
@@ -127,6 +134,7 @@ def _build(args: argparse.Namespace, out: Path, model, sweep, progress) -> int:
         compare=args.compare,
         full=args.full,
         sweep=sweep,
+        label_curve=args.label_curve,
         title=args.title,
         intro=[f"Data: {args.data}."],
         command=command_line(args),

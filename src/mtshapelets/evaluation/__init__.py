@@ -7,7 +7,11 @@
   and candidate counts; :meth:`CrossValidationResult.to_json_dict` is the
   ``evaluate --json`` schema (``docs/formats.md``).
 * :func:`kfold_indices`, :func:`train_test_indices`, :func:`train_test_split`:
-  seeded splits over episodes.
+  seeded splits over episodes; :func:`group_kfold_indices`: folds that keep
+  each group (recording) together; :func:`shared_runs`: episodes that share
+  samples (the warning of :func:`cross_validate` without groups).
+* :func:`label_curve`: quality against the share of training episodes with
+  time stamps (``supervision="auto"``).
 * :func:`table2_rows`: Table II, every pruning combination on a 10 % and a
   90 % training split (the one builder, used by the report, the demo and the
   benchmarks); a row that cannot run is marked *not run* with the reason.
@@ -27,7 +31,9 @@ from mtshapelets.evaluation.crossval import (
     FoldResult,
     FoldRunner,
     cross_validate,
+    keep_stamps,
 )
+from mtshapelets.evaluation.curves import LABEL_SHARES, LabelCurve, label_curve
 from mtshapelets.evaluation.matching import MatchResult, match_events
 from mtshapelets.evaluation.metrics import (
     ClassMetrics,
@@ -37,7 +43,14 @@ from mtshapelets.evaluation.metrics import (
     evaluate_detections,
     evaluate_detector,
 )
-from mtshapelets.evaluation.splits import kfold_indices, train_test_indices, train_test_split
+from mtshapelets.evaluation.splits import (
+    SharedSamplesWarning,
+    group_kfold_indices,
+    kfold_indices,
+    shared_runs,
+    train_test_indices,
+    train_test_split,
+)
 from mtshapelets.evaluation.table2 import (
     PRUNING_ORDER,
     TABLE2_PARAMS,
@@ -56,6 +69,7 @@ from mtshapelets.evaluation.tables import (
 )
 
 __all__ = [
+    "LABEL_SHARES",
     "PRUNING_ORDER",
     "TABLE2_PARAMS",
     "ClassMetrics",
@@ -63,7 +77,9 @@ __all__ = [
     "EvaluationResult",
     "FoldResult",
     "FoldRunner",
+    "LabelCurve",
     "MatchResult",
+    "SharedSamplesWarning",
     "Table",
     "Table2Row",
     "average_metrics",
@@ -73,10 +89,14 @@ __all__ = [
     "evaluate_detections",
     "evaluate_detector",
     "format_table",
+    "group_kfold_indices",
+    "keep_stamps",
     "kfold_indices",
+    "label_curve",
     "match_events",
     "metrics_table",
     "pruning_table",
+    "shared_runs",
     "table1_data",
     "table2_data",
     "table2_row",

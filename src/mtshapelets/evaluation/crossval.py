@@ -11,7 +11,8 @@ precision and recall are taken, as in Eq. 8-9 over the whole data set.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping, Sequence
+import warnings
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,10 +26,22 @@ from mtshapelets.evaluation.metrics import (
     _score,
     check_event_times,
 )
-from mtshapelets.evaluation.splits import kfold_indices, train_test_indices
+from mtshapelets.evaluation.splits import (
+    SharedSamplesWarning,
+    group_kfold_indices,
+    kfold_indices,
+    split_leaks,
+    train_test_indices,
+)
 from mtshapelets.learning.tuning import needs_dataset
 
-__all__ = ["CrossValidationResult", "FoldResult", "FoldRunner", "cross_validate"]
+__all__ = [
+    "CrossValidationResult",
+    "FoldResult",
+    "FoldRunner",
+    "cross_validate",
+    "keep_stamps",
+]
 
 #: detector parameters that change how fast, not what, a model learns
 _EXECUTION_PARAMS = frozenset({"n_jobs"})
@@ -205,6 +218,40 @@ def _default_factory() -> Callable[..., Any]:
     return ShapeletEventDetector
 
 
+def keep_stamps(dataset: Any, share: float, seed: Any) -> Any:
+    """Return ``dataset`` with the event times of a random ``share`` of its episodes only.
+
+    ``round(share * n)`` episodes, drawn with ``numpy.random.default_rng(seed)``,
+    keep their times; the others keep their labels (and counts) alone: what a
+    user who stamped only some episodes gives ``supervision="auto"``.
+
+    Examples
+    --------
+    >>> from mtshapelets.dataset import Dataset, Episode
+    >>> ds = Dataset([Episode(np.zeros((9, 1)), events={"a": [4]}) for _ in range(4)])
+    >>> kept = keep_stamps(ds, 0.5, seed=0)
+    >>> sum(bool(ev) for ev in kept.events), kept.labels == ds.labels
+    (2, True)
+    """
+    from mtshapelets.dataset import Episode
+
+    share = float(share)
+    if not 0.0 <= share <= 1.0:
+        raise ValueError(f"the share of stamped episodes must be in 0..1, got {share!r}")
+    n = len(dataset)
+    chosen = np.zeros(n, dtype=bool)
+    chosen[np.random.default_rng(seed).permutation(n)[: int(np.floor(share * n + 0.5))]] = True
+    episodes = [
+        ep
+        if keep or not ep.events
+        else Episode(ep.series, labels=ep.labels, times=ep.times, name=ep.name, counts=ep.counts)
+        for ep, keep in zip(dataset, chosen, strict=True)
+    ]
+    return type(dataset)(
+        episodes, dim_names=dataset.dim_names, rate=dataset.rate, groups=dataset.groups
+    )
+
+
 def _run_fold(
     factory: Callable[..., Any],
     params: Mapping[str, Any],
@@ -213,21 +260,30 @@ def _run_fold(
     test: np.ndarray,
     index: int,
     n_folds: int,
+    stamped: tuple[float, int] | None = None,
 ) -> tuple[FoldResult, dict[str, Any]]:
-    """Fit on ``train``, time it, score on ``test`` (runs in a worker too)."""
+    """Fit on ``train``, time it, score on ``test`` (runs in a worker too).
+
+    ``stamped``: the share of the training episodes whose event times ``fit``
+    gets and the seed of their draw (:func:`keep_stamps`); the others train
+    on their labels alone.
+    """
     where = f"fold {index + 1}/{n_folds}"
     train_ds = dataset.subset(train)
     test_ds = dataset.subset(test)
     det = factory(**params)
     used = det.get_params() if hasattr(det, "get_params") else dict(params)
+    if stamped is not None:  # a share of the training episodes keeps its times
+        train_ds = keep_stamps(train_ds, stamped[0], (stamped[1], index))
     t0 = time.perf_counter()
     # the training folds' event times go to fit only where it learns from them
-    times = {"events": train_ds.events} if params.get("supervision") == "timestamps" else {}
+    reads = params.get("supervision") in ("timestamps", "auto")
+    times = {"events": train_ds.events} if reads else {}
     try:
         if needs_dataset(used):  # tuning scores by event times; seconds need the rate
             det.fit(train_ds)
         else:
-            det.fit(train_ds.series, train_ds.labels, **times)
+            det.fit(train_ds.series, train_ds.label_counts, **times)
     except (MtsError, ValueError) as exc:
         raise _with_context(exc, where) from exc
     fit_seconds = time.perf_counter() - t0
@@ -286,7 +342,7 @@ class FoldRunner:
             raise ValueError(f"n_jobs must be None, -1 or a positive integer, got {n_jobs!r}")
 
 
-def cross_validate(
+def cross_validate(  # noqa: PLR0913 - the keyword options of one evaluation
     dataset: Any,
     params: Mapping[str, Any] | None = None,
     *,
@@ -296,6 +352,9 @@ def cross_validate(
     min_class_episodes: int = 3,
     progress: Callable[[str], None] | None = None,
     runner: FoldRunner | None = None,
+    groups: Sequence[Hashable] | None = None,
+    stamped: float | None = None,
+    stamped_seed: int = 0,
 ) -> CrossValidationResult:
     """Evaluate event detection with k-fold cross-validation or one train fraction.
 
@@ -323,6 +382,21 @@ def cross_validate(
     runner : FoldRunner, optional
         The detector factory and the number of worker processes (default:
         :class:`~mtshapelets.ShapeletEventDetector`, folds one after another).
+    groups : sequence of hashable, optional
+        The group (recording) of each episode: every group lands in one fold,
+        each class spread over the folds as far as the groups allow
+        (:func:`~mtshapelets.evaluation.group_kfold_indices`); ``tune``'s inner
+        folds keep them together too.  ``None``: ``dataset.groups``.  Without
+        any, a :class:`~mtshapelets.evaluation.splits.SharedSamplesWarning`
+        says when episodes of different folds share a run of identical
+        samples (:func:`~mtshapelets.evaluation.splits.shared_runs`).
+    stamped : float, optional
+        Train on the event times of this share of each training fold only
+        (drawn per fold with ``default_rng((stamped_seed, fold))``,
+        :func:`keep_stamps`); the other training episodes keep their labels.
+        For ``supervision="auto"``: what a few time stamps buy.
+    stamped_seed : int, default 0
+        Seed of the draw of ``stamped``.
 
     Returns
     -------
@@ -353,7 +427,15 @@ def cross_validate(
         raise ValueError("give either folds or train_fraction, not both")
     check_event_times(dataset)
     n = len(dataset)
+    if groups is not None:
+        dataset = dataset.with_groups(groups)  # checked: one group per episode
+    groups = dataset.groups
     if train_fraction is not None:
+        if groups is not None:
+            raise ValueError(
+                "train_fraction with groups: a grouped split is k-fold only; give folds "
+                "(or leave the groups out)"
+            )
         train, test = train_test_indices(
             dataset.labels, train_fraction, seed, min_class_episodes=min_class_episodes
         )
@@ -361,8 +443,18 @@ def cross_validate(
         split: dict[str, Any] = {"train_fraction": float(train_fraction), "seed": int(seed)}
     else:
         k = 10 if folds is None else folds
-        splits = kfold_indices(n, k, seed)
+        if groups is None:
+            splits = kfold_indices(n, k, seed)
+        else:
+            splits = group_kfold_indices(dataset.labels, groups, k, seed)
         split = {"folds": int(k), "seed": int(seed)}
+        if groups is not None:
+            split["groups"] = len(set(groups))
+    share = None if stamped is None else (float(stamped), int(stamped_seed))
+    if share is not None:
+        split["stamped"] = share[0]
+    if groups is None:
+        _warn_leaks(dataset, splits)
     runner = FoldRunner() if runner is None else runner
     n_jobs = runner.n_jobs
     factory = runner.detector_factory
@@ -370,7 +462,9 @@ def cross_validate(
         factory = _default_factory()
     params = dict(params or {})
     n_folds = len(splits)
-    tasks = [(factory, params, dataset, tr, te, i, n_folds) for i, (tr, te) in enumerate(splits)]
+    tasks = [
+        (factory, params, dataset, tr, te, i, n_folds, share) for i, (tr, te) in enumerate(splits)
+    ]
     if n_jobs is None or n_jobs == 1 or n_folds == 1:
         outputs: Any = (_run_fold(*t) for t in tasks)
     else:
@@ -401,6 +495,28 @@ def cross_validate(
     assert used is not None  # there is always at least one fold
     clean = {k: _json_value(v) for k, v in used.items() if _shown(k, v)}
     return CrossValidationResult(params=clean, split=split, folds=tuple(results))
+
+
+def _warn_leaks(dataset: Any, splits: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
+    """Warn if episodes tested in different folds share a run of identical samples."""
+    leaks = split_leaks(dataset.series, splits)
+    if not leaks:
+        return
+    a, b = leaks[0]
+    more = f" (and {len(leaks) - 1} more pairs)" if len(leaks) > 1 else ""
+    warnings.warn(
+        f"{_episode_label(dataset, a)} and {_episode_label(dataset, b)}{more} share a run of "
+        "identical samples but are in different folds: they look cut from one recording, "
+        "so test samples were trained on; give each episode its recording as groups "
+        "(cross_validate(groups=...), db.csv column group, evaluate --group-by group)",
+        SharedSamplesWarning,
+        stacklevel=3,
+    )
+
+
+def _episode_label(dataset: Any, i: int) -> str:
+    name = dataset[i].name
+    return f"episode {i}" + (f" ({name})" if name else "")
 
 
 def _tuned_text(values: Mapping[str, Any]) -> str:

@@ -359,7 +359,7 @@ def _evaluate(
         tp = fp = fn = tn = delta = unscored = 0
         window = windows.get(label)
         for ep, by_label in zip(dataset, per_ep, strict=True):
-            if label in ep.labels and label not in ep.events:
+            if label in ep.labels and not ep.complete(label):
                 unscored += 1  # labelled, but when is unknown: cannot score
                 continue
             true = ep.events.get(label, [])

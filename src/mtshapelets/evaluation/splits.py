@@ -1,18 +1,44 @@
-"""Splitting episodes for evaluation: k folds and a single train fraction.
+"""Splitting episodes for evaluation: k folds, folds of groups and a single train fraction.
 
-Both shuffle the episodes with ``numpy.random.default_rng(seed)``, so a seed
-fixes the split on every machine.  Index arrays are returned sorted, so a
-split keeps the episodes in their original order.
+All shuffle with ``numpy.random.default_rng(seed)``, so a seed fixes the
+split on every machine.  Index arrays are returned sorted, so a split keeps
+the episodes in their original order.
+
+Episodes cut from one recording share samples; k-fold over episodes then
+tests on samples it trained on.  :func:`group_kfold_indices` keeps every
+group (recording) in one fold, and :func:`shared_runs` finds episodes that
+share a run of identical samples, which :func:`~mtshapelets.evaluation.cross_validate`
+warns of (:class:`SharedSamplesWarning`) when no groups are given.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Hashable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
-__all__ = ["kfold_indices", "train_test_indices", "train_test_split"]
+from mtshapelets.learning.tuning import group_folds
+
+__all__ = [
+    "SHARED_RUN",
+    "SharedSamplesWarning",
+    "group_kfold_indices",
+    "kfold_indices",
+    "shared_runs",
+    "split_leaks",
+    "train_test_indices",
+    "train_test_split",
+]
+
+#: samples in a row, identical in two episodes (and moving), that make
+#: :func:`shared_runs` call the episodes pieces of one recording
+SHARED_RUN = 32
+
+
+class SharedSamplesWarning(UserWarning):
+    """Episodes in different folds share a run of identical samples (one recording)."""
 
 
 def _check_seed(seed: object) -> int:
@@ -171,3 +197,122 @@ def train_test_split(
         dataset.labels, train_fraction, seed, min_class_episodes=min_class_episodes
     )
     return dataset.subset(train), dataset.subset(test)
+
+
+def group_kfold_indices(
+    labels: Sequence[Iterable[str]], groups: Sequence[Hashable], folds: int, seed: int = 0
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """K folds with every group in one fold, each class spread as far as groups allow.
+
+    Parameters
+    ----------
+    labels : sequence of iterables of str
+        The label set of each episode.
+    groups : sequence of hashable
+        The group (recording) of each episode.
+    folds : int
+        Number of folds, at least 2 and at most the number of groups.
+    seed : int, default 0
+        Seed of the shuffle of the groups.
+
+    Returns
+    -------
+    list of (ndarray, ndarray)
+        For each fold, the sorted training and test indices
+        (:func:`mtshapelets.learning.tuning.group_folds`).
+
+    Examples
+    --------
+    >>> split = group_kfold_indices([{"a"}, {"a"}, set(), {"a"}], ["r1", "r1", "r2", "r3"], 2)
+    >>> [test.tolist() for _, test in split]
+    [[0, 1], [2, 3]]
+    """
+    if isinstance(folds, bool) or not isinstance(folds, int | np.integer) or folds < 2:
+        raise ValueError(f"folds must be an integer >= 2, got {folds!r}")
+    n = len(labels)
+    out = []
+    for test in group_folds(labels, groups, int(folds), _check_seed(seed)):
+        mask = np.ones(n, dtype=bool)
+        mask[test] = False
+        out.append((np.flatnonzero(mask), test))
+    return out
+
+
+def _row_hashes(x: np.ndarray) -> np.ndarray:
+    """One 64-bit hash of every sample (row) of ``x``, from its exact bits."""
+    bits = np.ascontiguousarray(x, dtype=np.float64).view(np.uint64)
+    h = np.full(bits.shape[0], np.uint64(0x9E3779B97F4A7C15))
+    for d in range(bits.shape[1]):
+        h = (h ^ bits[:, d]) * np.uint64(0x100000001B3)
+    return h
+
+
+def shared_runs(series: Sequence[np.ndarray], run: int = SHARED_RUN) -> list[tuple[int, int]]:
+    """Pairs of episodes that share ``run`` identical samples in a row, of a moving signal.
+
+    Every window of ``run`` samples is hashed from its exact bits; windows in
+    which fewer than ``run // 2`` samples differ from the one before (a
+    constant, saturated or mostly flat signal, which unrelated recordings
+    share too) are left out, and a pair found by hash is confirmed by
+    comparing the samples.  Linear in the number of samples (one sort of the
+    window hashes).
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> rec = rng.normal(size=(200, 3))
+    >>> shared_runs([rec[:120], rng.normal(size=(90, 3)), rec[80:]], run=32)
+    [(0, 2)]
+    """
+    power = np.uint64(0xC2B2AE3D27D4EB4F) ** np.arange(run, dtype=np.uint64)[::-1]
+    hashes, owner, start = [], [], []
+    for e, x in enumerate(series):
+        x = np.asarray(x)
+        if x.shape[0] < run:
+            continue
+        h = _row_hashes(x)
+        win = sliding_window_view(h, run) @ power  # wraps modulo 2**64
+        moved = np.concatenate([[0], np.cumsum(h[1:] != h[:-1])])
+        # a run is evidence only where the signal moves: at least every other sample
+        varied = (moved[run - 1 :] - moved[: moved.shape[0] - run + 1]) >= run // 2
+        keep = np.flatnonzero(varied)
+        hashes.append(win[keep])
+        owner.append(np.full(keep.shape[0], e, dtype=np.int64))
+        start.append(keep)
+    if not hashes:
+        return []
+    hv, ov, sv = np.concatenate(hashes), np.concatenate(owner), np.concatenate(start)
+    order = np.argsort(hv, kind="stable")
+    hv, ov, sv = hv[order], ov[order], sv[order]
+    hit = np.flatnonzero((hv[1:] == hv[:-1]) & (ov[1:] != ov[:-1]))
+    pairs: dict[tuple[int, int], tuple[int, int, int, int]] = {}
+    for k in hit:
+        a, b = int(ov[k]), int(ov[k + 1])
+        key = (min(a, b), max(a, b))
+        if key not in pairs:
+            pairs[key] = (a, int(sv[k]), b, int(sv[k + 1]))
+    out = []
+    for key, (a, sa, b, sb) in sorted(pairs.items()):
+        xa, xb = np.asarray(series[a]), np.asarray(series[b])
+        if np.array_equal(xa[sa : sa + run], xb[sb : sb + run]):
+            out.append(key)
+    return out
+
+
+def split_leaks(
+    series: Sequence[np.ndarray], splits: Sequence[tuple[np.ndarray, np.ndarray]]
+) -> list[tuple[int, int]]:
+    """Pairs of :func:`shared_runs` whose episodes are tested in different folds.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> rec = rng.normal(size=(200, 3))
+    >>> eps = [rec[:120], rng.normal(size=(90, 3)), rec[80:]]
+    >>> split_leaks(eps, [(np.array([1, 2]), np.array([0])), (np.array([0]), np.array([1, 2]))])
+    [(0, 2)]
+    """
+    fold = np.full(len(series), -1, dtype=np.int64)
+    for f, (_, test) in enumerate(splits):
+        fold[test] = f
+    return [(a, b) for a, b in shared_runs(series) if fold[a] != fold[b]]

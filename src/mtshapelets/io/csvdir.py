@@ -1,10 +1,11 @@
 """A folder of CSV files, one per episode, and a labels file, to a Dataset.
 
-:func:`load_csv_dir` reads every ``*.csv`` of a folder as one episode (a
-header row of column names, one row per sample, an optional time column)
-and takes each episode's labels from ``labels.csv``, whose ``labels``
-column separates several labels with
-:data:`~mtshapelets.io.labels.LABEL_SEPARATOR` (``;``).
+:func:`load_csv_dir` reads every ``*.csv`` of a folder (and of its
+sub-folders, one group a sub-folder) as one episode (a header row of column
+names, one row per sample, an optional time column) and takes each
+episode's labels from ``labels.csv``, whose ``labels`` column separates
+several labels with :data:`~mtshapelets.io.labels.LABEL_SEPARATOR` (``;``)
+and whose optional ``time_stamps`` column gives their sample indices.
 
 See Also
 --------
@@ -25,7 +26,7 @@ from mtshapelets._config import DEFAULT_RATE_HZ
 from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.errors import DataError
 from mtshapelets.io.dbcsv import _infer_rate
-from mtshapelets.io.labels import LABEL_SEPARATOR, _check_rate, _time_order
+from mtshapelets.io.labels import LABEL_SEPARATOR, _check_rate, _time_order, label_entries
 
 __all__ = ["load_csv_dir"]
 
@@ -88,8 +89,34 @@ def _read_episode(
     return names, series[order], t[order]
 
 
-def _read_labels_file(path: Path, delimiter: str) -> dict[str, set[str]]:
-    """Read ``episode,labels`` rows: episode id -> union of its labels, in file order."""
+#: the entries of one episode in the labels file: each label and its sample indices
+_Entries = tuple[list[str], list[list[int]]]
+
+
+def _stamp_cell(cell: str, labels: list[str], where: str) -> list[list[int]]:
+    """Parse a ``time_stamps`` cell: per label (``;``-separated) its indices, space-separated."""
+    if not cell.strip():
+        return [[] for _ in labels]
+    parts = cell.split(LABEL_SEPARATOR)
+    if len(parts) != len(labels):
+        raise DataError(
+            f"{where}: time_stamps has {len(parts)} entries for {len(labels)} labels; give "
+            "one entry per label (sample indices separated by spaces, entries by ';')"
+        )
+    out = []
+    for part in parts:
+        try:
+            out.append([int(v) for v in part.split()])
+        except ValueError:
+            raise DataError(
+                f"{where}: time_stamps entry {part.strip()!r} is not sample indices "
+                "separated by spaces"
+            ) from None
+    return out
+
+
+def _read_labels_file(path: Path, delimiter: str) -> dict[str, _Entries]:
+    """Read ``episode,labels[,time_stamps]`` rows: episode id -> its entries, in file order."""
     if not path.is_file():
         raise DataError(
             f"{path}: no labels file; write one with columns episode,labels (one row per "
@@ -104,7 +131,8 @@ def _read_labels_file(path: Path, delimiter: str) -> dict[str, set[str]]:
     if "episode" not in header or "labels" not in header:
         raise DataError(f"{path}: the header is {header}; expected the columns episode,labels")
     i_ep, i_lab = header.index("episode"), header.index("labels")
-    out: dict[str, set[str]] = {}
+    i_ts = header.index("time_stamps") if "time_stamps" in header else None
+    out: dict[str, _Entries] = {}
     for line, row in enumerate(rows[1:], start=2):
         if not any(cell.strip() for cell in row):
             continue  # blank line
@@ -112,11 +140,24 @@ def _read_labels_file(path: Path, delimiter: str) -> dict[str, set[str]]:
         if not ep:
             raise DataError(f"{path}: line {line}: empty episode name")
         cell = row[i_lab] if i_lab < len(row) else ""
-        labs = {lab.strip() for lab in cell.split(LABEL_SEPARATOR)} - {""}
-        out.setdefault(ep.removesuffix(".csv"), set()).update(labs)
+        labs = [lab.strip() for lab in cell.split(LABEL_SEPARATOR) if lab.strip()]
+        stamps = row[i_ts] if i_ts is not None and i_ts < len(row) else ""
+        got = out.setdefault(ep.removesuffix(".csv"), ([], []))
+        got[0].extend(labs)
+        got[1].extend(_stamp_cell(stamps, labs, f"{path}: line {line}"))
     if not out:
         raise DataError(f"{path}: the labels file names no episode")
     return out
+
+
+def _episode_files(folder: Path, label_path: Path | None) -> dict[str, Path]:
+    """Every ``*.csv`` of ``folder`` and of its sub-folders, by ``stem`` or ``sub/stem``."""
+    files = {}
+    for p in sorted(folder.glob("*.csv")) + sorted(folder.glob("*/*.csv")):
+        if p.is_file() and (label_path is None or p.resolve() != label_path.resolve()):
+            rel = p.relative_to(folder).with_suffix("")
+            files[rel.as_posix()] = p
+    return files
 
 
 def load_csv_dir(
@@ -149,7 +190,16 @@ def load_csv_dir(
     ``episode`` (the file name, with or without ``.csv``) and ``labels``
     (the episode's labels separated by ``;``, empty for an episode without
     events); an episode may also take several rows, one label each, whose
-    labels are joined.  Other columns are ignored.
+    labels are joined.  An optional ``time_stamps`` column gives, per label
+    (``;``-separated like the labels), its sample indices separated by
+    spaces; an empty cell carries presence only.  A label listed ``k > 1``
+    times occurred ``k`` times (a count; at most ``k`` stamps).  Other
+    columns are ignored.
+
+    Episode files in sub-folders (one level) are episodes too, named
+    ``sub/stem``: each sub-folder is one group (``Dataset.groups``: the
+    recording its episodes were cut from, kept in one fold by
+    cross-validation); a file at the top level is a group of its own.
 
     Parameters
     ----------
@@ -175,7 +225,9 @@ def load_csv_dir(
     -------
     Dataset
         Episodes in the labels file's order (file-name order with
-        ``labels=None``), each named by its file name without ``.csv``.
+        ``labels=None``), each named by its file name without ``.csv``
+        (``sub/stem`` in a sub-folder); ``groups`` set where there are
+        sub-folders.
 
     Raises
     ------
@@ -194,26 +246,29 @@ def load_csv_dir(
     >>> ds = load_csv_dir(d)
     >>> [e.name for e in ds], [sorted(s) for s in ds.labels], ds.dim_names, ds.rate
     (['b', 'a'], [['lift', 'push'], []], ('fx', 'fz'), 2.0)
+    >>> (d / "trial1").mkdir()
+    >>> _ = (d / "trial1" / "c.csv").write_text("t,fx,fz\n0.0,1.0,2.0\n0.5,1.5,2.5\n")
+    >>> _ = (d / "labels.csv").write_text(
+    ...     "episode,labels,time_stamps\nb,push;push,1;\na,,\ntrial1/c,lift,\n")
+    >>> ds = load_csv_dir(d)
+    >>> ds.groups, ds.events[0], ds.counts[0]
+    (('b', 'a', 'trial1'), {'push': [1]}, {'push': 2})
     """
     folder = Path(path)
     if not folder.is_dir():
         raise DataError(f"{folder}: not a folder (load_csv_dir reads a folder of CSV files)")
     label_path = None if labels is None else folder / labels
-    files = {
-        p.stem: p
-        for p in sorted(folder.glob("*.csv"))
-        if p.is_file() and (label_path is None or p.resolve() != label_path.resolve())
-    }
+    files = _episode_files(folder, label_path)
     if not files:
         raise DataError(f"{folder}: no episode files (*.csv) in the folder")
     if label_path is None:
-        table: dict[str, set[str]] = {stem: set() for stem in files}
+        table: dict[str, _Entries] = {stem: ([], []) for stem in files}
     else:
         table = _read_labels_file(label_path, delimiter)
         _check_pairs(label_path, table, files)
     episodes = []
     first: tuple[Path, list[str]] | None = None
-    for stem, labs in table.items():
+    for stem, (labs, stamps) in table.items():
         names, series, times = _read_episode(files[stem], time, channels, delimiter)
         if first is None:
             first = (files[stem], names)
@@ -221,11 +276,20 @@ def load_csv_dir(
             raise DataError(
                 f"{files[stem]}: channels {names} differ from {first[1]} of {first[0].name}"
             )
-        episodes.append(Episode(series, labels=labs, times=times, name=stem))
+        where = f"{label_path}: episode {stem!r}"
+        label_set, counts, events = label_entries(labs, stamps, where)
+        episodes.append(
+            Episode(series, labels=label_set, events=events, times=times, name=stem, counts=counts)
+        )
     if rate is None:
         stamped = [e.times for e in episodes if e.times is not None]
         rate = _infer_rate(stamped) if stamped else DEFAULT_RATE_HZ  # type: ignore[arg-type]
-    return Dataset(episodes, dim_names=first[1] if first else None, rate=_check_rate(rate))
+    groups = None
+    if any("/" in stem for stem in table):  # one group per sub-folder; a top-level file alone
+        groups = [stem.rpartition("/")[0] or stem for stem in table]
+    return Dataset(
+        episodes, dim_names=first[1] if first else None, rate=_check_rate(rate), groups=groups
+    )
 
 
 def _check_pairs(label_path: Path, table: Mapping[str, object], files: Mapping[str, Path]) -> None:

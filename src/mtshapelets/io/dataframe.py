@@ -164,6 +164,7 @@ def from_dataframe(
     labels: Hashable | Mapping[Any, object] | None = None,
     events: Hashable | None = None,
     rate: float | None = None,
+    group: Hashable | Mapping[Any, object] | None = None,
 ) -> Dataset:
     """Convert a pandas frame in long format (one row per sample) to a Dataset.
 
@@ -197,11 +198,17 @@ def from_dataframe(
     events : hashable, optional
         A column that names, on the row where an event happened, its label
         (missing on other rows).  Gives the episodes' event indices, used by
-        evaluation (``match_events``); the labels named are added to the
-        label sets.
+        evaluation (``match_events``) and by ``supervision="timestamps"`` /
+        ``"auto"``; the labels named are added to the label sets.  An episode
+        with labels but no marked rows carries presence only.
     rate : float, optional
         Sampling rate in Hz; ``None`` infers it from ``time`` as
         :func:`~mtshapelets.load_db_csv` does (25 Hz without ``time``).
+    group : hashable or mapping, optional
+        The recording each episode was cut from (:attr:`Dataset.groups
+        <mtshapelets.Dataset>`): the name of a column holding one value per
+        episode (on every row, or on some rows, missing elsewhere), or a
+        mapping from episode id to group.  ``None``: no groups.
 
     Returns
     -------
@@ -232,12 +239,15 @@ def from_dataframe(
     >>> ds = from_dataframe(df, episode="run", labels={"r1": {"touch", "lift"}, "r2": []})
     >>> [sorted(s) for s in ds.labels], ds.dim_names
     ([['lift', 'touch'], []], ('t', 'fx', 'fz'))
+    >>> from_dataframe(df, episode="run", channels=["fx"], group={"r1": "a", "r2": "a"}).groups
+    ('a', 'a')
     """
     pd = _require_pandas("from_dataframe")
     if not isinstance(df, pd.DataFrame):
         raise DataError(f"from_dataframe: df must be a pandas DataFrame, got {type(df).__name__}")
     label_col = None if labels is None or _is_mapping(pd, labels) else labels
-    roles = [c for c in (episode, time, label_col, events) if c is not None]
+    group_col = None if group is None or _is_mapping(pd, group) else group
+    roles = [c for c in (episode, time, label_col, events, group_col) if c is not None]
     df = _check_columns(df, roles + ([] if channels is None else list(channels)))  # type: ignore[arg-type]
     if len(df) == 0:
         raise DataError("from_dataframe: the frame has no rows")
@@ -264,7 +274,46 @@ def from_dataframe(
     episodes = _split_episodes(values, t, codes, [str(u) for u in uniques], sets, marks)
     if rate is None:
         rate = DEFAULT_RATE_HZ if t is None else _infer_rate([e.times for e in episodes])  # type: ignore[misc]
-    return Dataset(episodes, dim_names=[str(c) for c in chans], rate=_check_rate(rate))
+    groups = None
+    if group_col is not None:
+        groups = _column_groups(pd, df[group_col], codes, uniques.tolist(), group_col)
+    elif group is not None:
+        groups = _mapping_groups(group, uniques.tolist())
+    return Dataset(
+        episodes, dim_names=[str(c) for c in chans], rate=_check_rate(rate), groups=groups
+    )
+
+
+def _column_groups(pd: Any, col: Any, codes: np.ndarray, ids: list, name: object) -> list:
+    """One group per episode from a column: its one value over the episode's rows."""
+    out: list[object] = [None] * len(ids)
+    for code, value in zip(codes, col.to_numpy(dtype=object), strict=True):
+        if value is None or (isinstance(value, float) and np.isnan(value)) or value is pd.NA:
+            continue
+        if out[code] is None:
+            out[code] = value
+        elif out[code] != value:
+            raise DataError(
+                f"from_dataframe: group column {name!r} has {out[code]!r} and {value!r} in "
+                f"episode {ids[code]!r}; an episode belongs to one group"
+            )
+    for code, value in enumerate(out):
+        if value is None:
+            raise DataError(
+                f"from_dataframe: group column {name!r} has no value for episode {ids[code]!r}"
+            )
+    return out
+
+
+def _mapping_groups(mapping: object, ids: list) -> list:
+    """Look each episode id up in a group mapping (a dict or a pandas Series)."""
+    table = dict(mapping.items())  # type: ignore[attr-defined]
+    missing = [i for i in ids if i not in table]
+    if missing:
+        raise DataError(
+            f"from_dataframe: the group mapping has no entry for episode(s) {missing[:5]!r}"
+        )
+    return [table[i] for i in ids]
 
 
 def _split_episodes(

@@ -26,6 +26,7 @@ import sys
 import threading
 from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -33,11 +34,14 @@ from mtshapelets._atomic import atomic_open
 from mtshapelets._config import DEFAULT_RATE_HZ
 from mtshapelets.dataset import Dataset, Episode
 from mtshapelets.errors import DataError
+from mtshapelets.io.labels import label_entries
 
 __all__ = ["load_db_csv", "save_db_csv"]
 
 #: Column names with a fixed meaning; no dimension may use them.
-_RESERVED = ("t", "label", "time_stamps")
+_RESERVED = ("t", "label", "time_stamps", "group")
+#: the optional last column: the recording (group) each episode was cut from
+GROUP_COLUMN = "group"
 
 #: Bytes a float-list cell may contain between its brackets.  Everything else
 #: (letters of ``nan``/``inf``, ``_`` that :func:`float` accepts, non-ASCII
@@ -289,8 +293,12 @@ def _parse_header(
     names = [h.strip() for h in header]
     where = f"{path}: header"
     expected = "t;<dimension names>;label;time_stamps, e.g. t;x;y;z;label;time_stamps"
+    if names and names[-1] == GROUP_COLUMN:
+        names = names[:-1]  # the optional group column (read by _parse_row)
     if len(names) < 4 or names[0] != "t" or names[-2:] != ["label", "time_stamps"]:
-        raise DataError(f"{where} is {';'.join(names)!r}; expected {expected}")
+        raise DataError(
+            f"{where} is {';'.join(names)!r}; expected {expected} (and optionally ;group)"
+        )
     dims = names[1:-2]
     for name in dims:
         if not name:
@@ -359,8 +367,8 @@ def _is_uniform(t: np.ndarray, rate: float) -> bool:
 
 def _parse_row(
     row: list[str], header: list[str], cols: Sequence[int], where: str
-) -> tuple[np.ndarray, np.ndarray, list[str], dict[str, list[int]]]:
-    """Parse one data row: times, series (n, D), labels and event indices per label."""
+) -> tuple[np.ndarray, np.ndarray, tuple[set[str], dict[str, int]], dict[str, list[int]]]:
+    """Parse one data row: times, series (n, D), (label set, counts), event indices per label."""
     n_fields = len(header)
     if len(row) != n_fields:
         raise DataError(
@@ -381,18 +389,21 @@ def _parse_row(
                 "(all columns of an episode must have the same length)"
             )
         columns.append(values)
-    labels = _parse_labels(row[-2], f"{where}, field 'label'")
-    stamps = _parse_time_stamps(row[-1], f"{where}, field 'time_stamps'", n)
+    last = len(header) - (1 if header[-1].strip() == GROUP_COLUMN else 0)
+    labels = _parse_labels(row[last - 2], f"{where}, field 'label'")
+    cell = row[last - 1]
+    if cell.strip():
+        stamps = _parse_time_stamps(cell, f"{where}, field 'time_stamps'", n)
+    else:  # an empty cell: the labels say which (and with repeats how often), not when
+        stamps = [[] for _ in labels]
     if len(labels) != len(stamps):
         raise DataError(
             f"{where}: 'label' has {len(labels)} entries but 'time_stamps' has "
             f"{len(stamps)}; time_stamps[i] lists the occurrences of label[i]"
         )
-    events: dict[str, list[int]] = {}
-    for lab, occ in zip(labels, stamps, strict=True):
-        if occ:
-            events.setdefault(lab, []).extend(occ)
-    return t, np.ascontiguousarray(np.stack(columns, axis=1)), labels, events
+    labs, counts, events = label_entries(labels, stamps, where)
+    series = np.ascontiguousarray(np.stack(columns, axis=1))
+    return t, series, (labs, counts), events
 
 
 def _check_rate(rate: float) -> float:
@@ -472,22 +483,33 @@ def load_db_csv(
     body = rows  # the rows after the header, read one at a time
     names, cols = _parse_header(header, path, dim_names)
 
-    parsed: list[tuple[np.ndarray, np.ndarray, list[str], dict[str, list[int]], str]] = []
+    parsed: list[tuple[np.ndarray, np.ndarray, Any, dict[str, list[int]], str]] = []
+    grouped = header[-1].strip() == GROUP_COLUMN
+    groups: list[str] = []
     for k, row in enumerate(body, start=1):
         if not row:  # blank line (e.g. a trailing newline pair)
             continue
-        t, series, labels, events = _parse_row(row, header, cols, f"{path}: row {k}")
+        where = f"{path}: row {k}"
+        t, series, labels, events = _parse_row(row, header, cols, where)
+        if grouped:
+            groups.append(row[-1].strip())
+            if not groups[-1]:
+                raise DataError(f"{where}, field 'group': empty; name the recording of every row")
         parsed.append((t, series, labels, events, f"{path} row {k}"))
 
     if not parsed:
         raise DataError(f"{path}: no episodes (the file has a header but no data rows)")
     rate = _infer_rate([p[0] for p in parsed]) if rate is None else _check_rate(rate)
 
-    episodes = [
-        Episode(series, labels=labels, events=events, times=t, name=name)
-        for t, series, labels, events, name in parsed
-    ]
-    return Dataset(episodes, dim_names=names, rate=rate)
+    episodes = []
+    for t, series, (labels, counts), events, name in parsed:
+        try:
+            episodes.append(
+                Episode(series, labels=labels, events=events, times=t, name=name, counts=counts)
+            )
+        except DataError as exc:  # the one check across fields: stamps against counts
+            raise DataError(str(exc).replace(f"{path} row", f"{path}: row", 1)) from None
+    return Dataset(episodes, dim_names=names, rate=rate, groups=groups if grouped else None)
 
 
 def _check_writable(dataset: Dataset) -> None:
@@ -550,17 +572,46 @@ def save_db_csv(dataset: Dataset, path: str | os.PathLike[str]) -> None:
     if not isinstance(dataset, Dataset):
         raise DataError(f"save_db_csv needs a Dataset, got {type(dataset).__name__}")
     _check_writable(dataset)
+    groups = dataset.groups
     with atomic_open(path, "w", encoding="utf-8", newline="") as fh:
-        fh.write(_csv_line(["t", *dataset.dim_names, "label", "time_stamps"]))
-        for ep, t in zip(dataset, dataset.times, strict=True):
-            labels = list(ep.events) + sorted(ep.labels - set(ep.events))
-            stamps = [[int(i) for i in ep.events.get(lab, ())] for lab in labels]
+        extra = [] if groups is None else [GROUP_COLUMN]
+        fh.write(_csv_line(["t", *dataset.dim_names, "label", "time_stamps", *extra]))
+        for k, (ep, t) in enumerate(zip(dataset, dataset.times, strict=True)):
+            labels, stamps = _label_cells(ep)
             # float lists never need quoting; repr() is the shortest exact form
             fields = [
                 repr(np.asarray(t, dtype=np.float64).tolist()),
                 *(repr(col.tolist()) for col in ep.series.T),
             ]
-            fh.write(";".join(fields) + ";" + _csv_line([repr(labels), repr(stamps)]))
+            cells = [repr(labels), repr(stamps)] + ([] if groups is None else [str(groups[k])])
+            fh.write(";".join(fields) + ";" + _csv_line(cells))
+
+
+def _label_cells(ep: Episode) -> tuple[list[str], list[list[int]]]:
+    """Return the ``label`` and ``time_stamps`` lists of one episode (a count: once per event).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> _label_cells(Episode(np.zeros((9, 1)), labels={"a": 2, "b": None}, events={"a": [4]}))
+    (['a', 'a', 'b'], [[4], [], []])
+    >>> _label_cells(Episode(np.zeros((9, 1)), events={"a": [4, 6]}))
+    (['a'], [[4, 6]])
+    >>> _label_cells(Episode(np.zeros((9, 1)), labels={"a": 2}, events={"a": [4, 6]}))
+    (['a', 'a'], [[4], [6]])
+    """
+    labels: list[str] = []
+    stamps: list[list[int]] = []
+    for lab in list(ep.events) + sorted(ep.labels - set(ep.events)):
+        times = [int(i) for i in ep.events.get(lab, ())]
+        n = ep.counts.get(lab, 0)
+        if n > 1:  # listed once per occurrence, the stamps in front
+            labels += [lab] * n
+            stamps += [[i] for i in times] + [[] for _ in range(n - len(times))]
+        else:
+            labels.append(lab)
+            stamps.append(times)
+    return labels, stamps
 
 
 def _csv_line(fields: list[str]) -> str:

@@ -23,13 +23,13 @@ mtshapelets.io.layouts : The layouts these labels come in.
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Iterable
+from collections.abc import Hashable, Iterable, Sequence
 
 import numpy as np
 
 from mtshapelets.errors import DataError
 
-__all__ = ["LABEL_SEPARATOR", "label_set"]
+__all__ = ["LABEL_SEPARATOR", "label_entries", "label_set"]
 
 #: Python and numpy types read as a collection of several labels.
 _LABEL_COLLECTIONS = (set, frozenset, list, tuple, np.ndarray)
@@ -112,6 +112,51 @@ def label_set(value: object, where: str = "label") -> frozenset[str]:
     if _is_missing(value):
         return frozenset()
     return frozenset({_one_label(value, where)})
+
+
+def label_entries(
+    labels: Sequence[str], stamps: Sequence[Sequence[int]], where: str
+) -> tuple[set[str], dict[str, int], dict[str, list[int]]]:
+    """Read label entries with their time stamps: ``(label set, counts, events)``.
+
+    ``labels[i]`` occurred at the sample indices ``stamps[i]`` (empty: when
+    is unknown): a db.csv row's ``label`` and ``time_stamps`` lists, or the
+    rows of one episode in a ``labels.csv``.  A class listed ``k > 1`` times
+    occurred ``k`` times (its count), unless every entry has stamps and they
+    are more than ``k`` (the older spelling: stamps merged, no count); a
+    count with more stamps than ``k`` is refused.
+
+    Examples
+    --------
+    >>> labs, counts, events = label_entries(["a", "a", "b"], [[4], [], []], "row 1")
+    >>> sorted(labs), counts, events
+    (['a', 'b'], {'a': 2}, {'a': [4]})
+    >>> label_entries(["a", "a"], [[4, 9], [12]], "row 2")[1:]
+    ({}, {'a': [4, 9, 12]})
+    >>> label_entries(["a", "a"], [[4, 9, 12], []], "row 3")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    mtshapelets.errors.DataError: row 3: 'a' is listed 2 times (its count) but has 3 ...
+    """
+    events: dict[str, list[int]] = {}
+    listed: dict[str, list[bool]] = {}
+    for lab, occ in zip(labels, stamps, strict=True):
+        listed.setdefault(lab, []).append(bool(occ))
+        if occ:
+            events.setdefault(lab, []).extend(occ)
+    counts = {}
+    for lab, stamped in listed.items():
+        have = len(events.get(lab, ()))
+        if len(stamped) < 2 or (all(stamped) and have > len(stamped)):
+            continue
+        if have > len(stamped):
+            raise DataError(
+                f"{where}: {lab!r} is listed {len(stamped)} times (its count) but has "
+                f"{have} time stamps; list it once per occurrence, or give every entry "
+                "its stamps"
+            )
+        counts[lab] = len(stamped)
+    return set(listed), counts, events
 
 
 def _label_sets(y: object, n: int, what: str) -> list[frozenset[str]]:

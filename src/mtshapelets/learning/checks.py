@@ -19,13 +19,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mtshapelets.dataset import Dataset
+from mtshapelets.dataset import Dataset, label_counts
 from mtshapelets.errors import DataError, LayoutError
 
 __all__ = [
     "TrainingData",
     "as_series_list",
     "check_int",
+    "check_label_counts",
     "check_labels",
     "check_series",
     "refuse_ndarray_3d",
@@ -115,14 +116,43 @@ def check_labels(lab: object, i: int) -> list[str]:
     return items
 
 
+def check_label_counts(lab: object, i: int) -> tuple[frozenset[str], dict[str, int]]:
+    """Return the label set of episode ``i`` and its counts (a multiset's; else empty).
+
+    A mapping ``{label: count}`` (``None``: unknown) or a list with repeats
+    says how often each class occurred (:func:`mtshapelets.dataset.label_counts`).
+
+    Examples
+    --------
+    >>> check_label_counts(["a", "a"], 0)
+    (frozenset({'a'}), {'a': 2})
+    >>> check_label_counts({"a": 0}, 4)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    mtshapelets.errors.DataError: labels of episode 4: count 0 of 'a' is below 1 ...
+    """
+    if not isinstance(lab, dict) and not hasattr(lab, "keys"):
+        items = check_labels(lab, i)
+        if not isinstance(lab, list | tuple) or len(set(items)) == len(items):
+            return frozenset(items), {}
+        lab = items
+    labels, counts = label_counts(lab, f"labels of episode {i}")
+    return frozenset(labels), counts
+
+
 @dataclass(frozen=True)
 class TrainingData:
-    """Checked training episodes with their label sets, rate and dimension names."""
+    """Checked training episodes with their label sets, rate and dimension names.
+
+    ``counts``: per episode, how often each class occurred where the labels
+    say (label multisets); ``None`` when no episode's labels say.
+    """
 
     series: list[np.ndarray]
     label_sets: list[frozenset[str]]
     rate: float | None
     dim_names: tuple[str, ...] | None
+    counts: list[dict[str, int]] | None = None
 
     @property
     def n_dims(self) -> int:
@@ -153,14 +183,16 @@ class TrainingData:
         if isinstance(series_list, Dataset):
             ds = series_list
             series_list = ds.series
-            labels = ds.labels if labels is None else labels
+            labels = ds.label_counts if labels is None else labels
             rate = ds.rate if rate is None else rate
             dim_names = ds.dim_names if dim_names is None else dim_names
         refuse_ndarray_3d(series_list, "fit")
         if labels is None:
             raise DataError("fit needs labels: one set of class names per episode")
         series = as_series_list(series_list)
-        label_sets = [frozenset(check_labels(lab, i)) for i, lab in enumerate(labels)]
+        checked = [check_label_counts(lab, i) for i, lab in enumerate(labels)]
+        label_sets = [labs for labs, _ in checked]
+        counts = [n for _, n in checked] if any(n for _, n in checked) else None
         if len(series) != len(label_sets):
             raise DataError(
                 f"got {len(series)} series but {len(label_sets)} label sets; they must pair up"
@@ -182,6 +214,7 @@ class TrainingData:
             label_sets,
             None if rate is None else float(rate),
             None if dim_names is None else tuple(str(d) for d in dim_names),
+            counts,
         )
 
 

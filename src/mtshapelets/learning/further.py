@@ -7,7 +7,8 @@ what the class's shapelets so far miss:
 1. the **uncovered** training data of class ``c``: the episodes of ``c`` in
    which the shapelets found so far give no event (``supervision="presence"``)
    or, with ``supervision="timestamps"``, the labelled events of ``c`` that no
-   event of the union matches (Alg. 7's matching);
+   event of the union matches (Alg. 7's matching); with ``supervision="auto"``
+   where only some episodes have times, the episodes (presence labels);
 2. a search (:func:`mtshapelets.learning.search.search`, unchanged) for ``c`` alone in
    which only the uncovered data is positive: every other episode, those the
    class's shapelets already cover included, is negative (with time stamps
@@ -115,6 +116,8 @@ def _rethreshold(bank: Any, shp: Shapelet, fired: np.ndarray, y: np.ndarray, euc
 def _sub_problem(c: str, missed: Any, stamps: Stamps | None, params: SearchParams) -> tuple:
     """Label sets and search parameters in which only the uncovered data of ``c`` is positive."""
     if stamps is None:
+        if params.counts is not None:  # the counts are of the whole problem's episodes
+            params = dataclasses.replace(params, counts=None)
         return [frozenset({c}) if m else frozenset() for m in missed], params
     events = [{c: m} if m.shape[0] else {} for m in missed]
     sub = dataclasses.replace(Stamps.build(events, (c,)), extrema=stamps.extrema)
@@ -144,6 +147,9 @@ def extend(
     if max_shapelets <= 1:
         return more, counts
     stamps = params.stamps
+    if stamps is not None and stamps.known is not None:
+        # mixed labels: further shapelets are searched on the presence labels
+        stamps, params = None, dataclasses.replace(params, stamps=None)
     for c, shp in first.items():
         y = np.array([c in lab for lab in data.label_sets])
         per_shp = [_detect_all(shp, data.series, how)]

@@ -62,6 +62,11 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
     },
 }
 
+#: the selection a method uses where label multisets give counts and ``selection`` is
+#: not given: the count selection, scored by the counts, won on the hard scenario and
+#: tied on the default one (docs/decisions/mixed-supervision.md)
+COUNTED_SELECTION: Mapping[str, str] = {"default": "count"}
+
 #: parameters whose ``None`` means "the method's value"; the model JSON's
 #: ``params`` holds the method's value for them (never null)
 METHOD_VALUED = ("d_max",)
@@ -101,10 +106,20 @@ def search_params(
     """Return ``base`` with the near-tie fields when the selection keeps near-ties.
 
     ``selection="count"`` or ``"nearest"`` (:data:`~mtshapelets.learning.state.POOLED`).
-    With ``stamps`` (``supervision="timestamps"``) the near-ties are kept
-    whatever the selection and scored by place (:mod:`mtshapelets.learning.timestamps`).
+    With ``stamps`` (``supervision="timestamps"``, or ``"auto"`` where some
+    episodes have times) the near-ties are kept whatever the selection and
+    scored by place (:mod:`mtshapelets.learning.timestamps`); label
+    multisets without times set the counts the count selection expects, and
+    the selection of :data:`COUNTED_SELECTION` where ``selection`` is not given.
     """
     rules_ = rules(params)
+    if stamps is not None and (not stamps.has_times or not stamps.place):
+        # label multisets, no times (or times that set only the cap)
+        base = dataclasses.replace(base, counts=stamps.want)
+        if params.get("selection") is None and stamps.counted:
+            method = COUNTED_SELECTION.get(params["method"], rules_["selection"])
+            rules_ = {**rules_, "selection": method}
+        stamps = None
     if rules_["selection"] not in POOLED and stamps is None:
         return base
     return dataclasses.replace(
@@ -138,18 +153,24 @@ def fit_caps(
     reused when the search made them; ``union_counts``: per class with
     several shapelets, the events of their union per episode.  With ``stamps``
     (``supervision="timestamps"``): the most labelled events of the class
-    in one training episode.
+    in one training episode; with mixed labels (times on some episodes,
+    label multisets) the same over the episodes whose times or count are
+    known, the matches' rule for a class without any.
     """
     rules_ = rules(params)
     if not rules_["count_cap"]:
         return {}
-    if stamps is not None:
+    if stamps is not None and stamps.known is None:
         return {c: stamps.cap(c) for c in found.shapelets}
+    labelled = {} if stamps is None else {c: stamps.cap(c) for c in found.shapelets}
     rule = match_rule(params, rules_)
     euclid = params["metric"] == "euclidean"
     caps = {}
     # by shapelet length: a bank holding one length's statistics computes each once
     for c, shp in sorted(found.shapelets.items(), key=lambda kv: kv[1].length):
+        if labelled.get(c):  # mixed labels: the labelled counts where there are any
+            caps[c] = labelled[c]
+            continue
         counts = (union_counts or {}).get(c, found.counts.get(c))
         if counts is None:
             counts = match_counts(bank, [shp], rule, euclid)[0]

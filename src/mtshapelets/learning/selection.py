@@ -55,7 +55,8 @@ def match_counts(
 def _count_score(counts: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Event F1 of match counts ``(C, N)``: one match per positive episode, none elsewhere.
 
-    Per episode the expected count is 1 if it holds the class, else 0;
+    Per episode the expected count is 1 if it holds the class, else 0 (``y``
+    of ints: the labelled counts of label multisets);
     ``tp = min(m, expected)``, ``fp = max(m - expected, 0)``, ``fn =
     max(expected - m, 0)``.  A positive episode with three matches earns one
     true and two false positives: extra matches inside an episode are not free.
@@ -123,9 +124,13 @@ def _select_by_count(
     ``entries``: the near-ties (:func:`_pool_with_best`), ``counts`` their
     matches (:func:`_pool_counts`; None with labelled times, which score by place).
     """
-    if state.params.stamps is not None:
+    stamps = state.params.stamps
+    if stamps is not None:
+        if stamps.known is not None and stamps.n_timed(c) < stamps.min_timed:
+            return state.best[c].shapelet, None, float("nan")  # too few times to place by
         return _select_by_place(state, c, entries, by_shape([e.shapelet for e in entries]))
-    score = _count_score(counts, state.y[c])
+    want = state.y[c] if state.params.counts is None else state.params.counts[c]
+    score = _count_score(counts, want)
     order = sorted(
         range(len(entries)),
         key=lambda k: (-score[k], -entries[k].ig, entries[k].dens, entries[k].rank),
@@ -153,7 +158,7 @@ def _select_by_place(
         found = timestamps.place_matches(
             state.bank, [entries[k].shapelet for k in rows], rule, events, cap
         )
-        score[rows] = timestamps.place_f1(found, n_true)
+        score[rows] = stamps.score(found, c)
     order = sorted(
         range(len(entries)),
         key=lambda k: (-score[k], -entries[k].ig, entries[k].dens, entries[k].rank),
@@ -163,7 +168,8 @@ def _select_by_place(
     prov["near_ties"] = len(entries)
     shp = Shapelet(shp.label, shp.values, shp.dims, shp.delta, shp.info_gain, shp.density, prov)
     rule = state.params.match_rule.kernel_rule(shp.length, euclid)
-    return timestamps.tune_delta(state.bank, shp, rule, events, n_true, cap)
+    mixed = None if stamps.known is None else (lambda found: stamps.score(found, c))
+    return timestamps.tune_delta(state.bank, shp, rule, events, n_true, cap, mixed)
 
 
 def _pool_with_best(state: SearchState, c: str) -> list[_Entry]:

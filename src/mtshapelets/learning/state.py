@@ -67,6 +67,9 @@ class SearchParams:
     match_rule: MatchRule = field(default_factory=MatchRule)
     #: the labelled times (``supervision="timestamps"``, :mod:`mtshapelets.learning.timestamps`)
     stamps: Any = None
+    #: per class, the events each training episode is expected to hold, from label
+    #: multisets (issue 23); the count selection scores by them instead of 0 / 1
+    counts: Any = None
 
 
 @dataclass

@@ -23,7 +23,9 @@ backend of a ``joblib.parallel_config`` the caller chose (Dask), or here, one
 after another, inside a worker of an outer parallel loop.  Results do not
 depend on where they ran; the refit runs here on ``n_jobs`` threads.
 
-The inner folds are drawn with ``numpy.random.default_rng(INNER_SEED)``;
+The inner folds are drawn with ``numpy.random.default_rng(INNER_SEED)``; a
+training Dataset with ``groups`` keeps each group in one inner fold
+(:func:`group_folds`);
 event times are used to score the grid points, never to learn a shapelet.
 This module is core: it imports nothing above the estimator.
 """
@@ -50,6 +52,7 @@ __all__ = [
     "class_scores",
     "event_counts",
     "fit_tuned",
+    "group_folds",
     "needs_dataset",
     "stratified_folds",
     "tuning_to_dict",
@@ -134,6 +137,81 @@ def stratified_folds(label_sets: Sequence[Iterable[str]], k: int, seed: int) -> 
     return [np.array(sorted(f), dtype=np.int64) for f in folds]
 
 
+def group_folds(
+    label_sets: Sequence[Iterable[str]], groups: Sequence[Any], k: int, seed: int
+) -> list[np.ndarray]:
+    """Split episodes into ``k`` test folds, every group in one, classes spread as groups allow.
+
+    The groups (the recordings the episodes were cut from) are shuffled with
+    ``numpy.random.default_rng(seed)``; each belongs to the stratum of the
+    rarest class among its episodes (groups without a label form one more
+    stratum), and the groups, rarest stratum first and the larger first
+    within one, go one by one to the fold holding the fewest episodes of
+    their stratum so far (then the fewest episodes, then the first).
+
+    Parameters
+    ----------
+    label_sets : sequence of iterables of str
+        The label set of each episode.
+    groups : sequence of hashable
+        The group of each episode.
+    k : int
+        Number of folds, ``2 <= k <=`` the number of groups.
+    seed : int
+        Seed of the shuffle.
+
+    Returns
+    -------
+    list of ndarray
+        Sorted test indices of each fold; every episode is in exactly one,
+        and the episodes of one group in the same.
+
+    Examples
+    --------
+    >>> labels = [{"a"}, {"a"}, {"a"}, set(), set(), {"a"}]
+    >>> folds = group_folds(labels, ["r1", "r1", "r2", "r2", "r3", "r4"], 2, seed=0)
+    >>> [f.tolist() for f in folds]
+    [[0, 1, 4], [2, 3, 5]]
+    """
+    sets = [frozenset(s) for s in label_sets]
+    if len(groups) != len(sets):
+        raise DataError(
+            f"groups has {len(groups)} entries for {len(sets)} episodes; give one group per episode"
+        )
+    members: dict[Any, list[int]] = {}
+    for i, g in enumerate(groups):
+        members.setdefault(g, []).append(i)
+    keys = list(members)
+    if not 2 <= k <= len(keys):
+        raise DataError(
+            f"cannot split {len(keys)} groups into {k} folds with every group in one "
+            f"fold; use at most {len(keys)} folds"
+        )
+    count: dict[str, int] = {}
+    for s in sets:
+        for c in s:
+            count[c] = count.get(c, 0) + 1
+    n = len(sets)
+
+    def stratum(key: Any) -> tuple[int, str]:
+        labs = set().union(*(sets[i] for i in members[key]))
+        return min(((count[c], c) for c in labs), default=(n + 1, ""))
+
+    perm = np.random.default_rng(seed).permutation(len(keys)).tolist()
+    order = sorted(perm, key=lambda j: (stratum(keys[j]), -len(members[keys[j]])))
+    held: list[dict[str, int]] = [{} for _ in range(k)]
+    size = [0] * k
+    folds: list[list[int]] = [[] for _ in range(k)]
+    for j in order:
+        rows = members[keys[j]]
+        c = stratum(keys[j])[1]
+        f = min(range(k), key=lambda f: (held[f].get(c, 0), size[f], f))
+        folds[f].extend(rows)
+        size[f] += len(rows)
+        held[f][c] = held[f].get(c, 0) + sum(1 for i in rows if c in sets[i] or not c)
+    return [np.array(sorted(f), dtype=np.int64) for f in folds]
+
+
 def event_counts(det: Any, dataset: Dataset) -> dict[str, list[int]]:
     """``label -> [tp, fp, fn]`` of a fitted detector's events on ``dataset`` (Alg. 7).
 
@@ -165,7 +243,7 @@ def event_counts(det: Any, dataset: Dataset) -> dict[str, list[int]]:
         for ev in det.detect(ep.series):
             found.setdefault(ev.label, []).append(ev.index)
         for label, c in out.items():
-            if label in ep.labels and label not in ep.events:
+            if label in ep.labels and not ep.complete(label):
                 continue  # labelled, but when is unknown
             true = ep.events.get(label, [])
             if label not in windows:
@@ -351,7 +429,10 @@ def fit_tuned(
     data = TrainingData.check(series_list, labels, rate, dim_names)
     ds = _training_dataset(series_list, data)
     points = tune_points(det.tune)
-    folds = stratified_folds(data.label_sets, int(det.tune_folds), INNER_SEED)
+    if ds.groups is None:
+        folds = stratified_folds(data.label_sets, int(det.tune_folds), INNER_SEED)
+    else:  # the episodes of one recording in one inner fold
+        folds = group_folds(data.label_sets, ds.groups, int(det.tune_folds), INNER_SEED)
     results = _run_inner(det, points, ds, folds, data)
     scores = [_point_scores(p, r) for p, r in zip(points, results, strict=True)]
     for i, (point, score) in enumerate(zip(points, scores, strict=True)):

@@ -8,6 +8,8 @@
 * :func:`plot_parameter_influence` (Fig. 6): precision, recall and training
   time against each parameter of a sweep (:func:`mtshapelets.sweep.sweep`).
 * :func:`plot_episode_gallery`: one episode per class with its labelled times.
+* :func:`plot_label_curve`: precision and recall against the share of
+  training episodes with time stamps (:func:`mtshapelets.evaluation.label_curve`).
 
 Every function returns a :class:`matplotlib.figure.Figure` with its own Agg
 canvas (headless; ``pyplot``, ``matplotlib.use`` and ``rcParams`` are never
@@ -40,6 +42,8 @@ _LAZY: dict[str, str] = {
     "plot_parameter_influence": "mtshapelets.plotting.sweep",
     "parameter_influence": "mtshapelets.plotting.sweep",
     "plot_episode_gallery": "mtshapelets.plotting._episodes",
+    "plot_label_curve": "mtshapelets.plotting.labels",
+    "label_curve_points": "mtshapelets.plotting.labels",
 }
 
 __all__ = sorted(_LAZY)

@@ -81,6 +81,10 @@ class ReportConfig:
     data_path : path-like, optional
         The file the data set was read from (provenance: its name and
         SHA-256).
+    label_curve : bool, default False
+        Add the figure and table of quality against the share of training
+        episodes with time stamps (:func:`~mtshapelets.evaluation.label_curve`
+        on the folds of Table I; one cross-validation per share).
 
     Examples
     --------
@@ -90,7 +94,7 @@ class ReportConfig:
     Traceback (most recent call last):
     ...
     ValueError: unknown figures ['fig9']; choose from ['shapelets', 'thresholds', \
-'detections', 'sweep', 'episodes']
+'detections', 'sweep', 'labels', 'episodes']
     """
 
     params: Mapping[str, Any] | None = None
@@ -109,6 +113,7 @@ class ReportConfig:
     dpi: int = 110
     command: str = ""
     data_path: str | os.PathLike[str] | None = None
+    label_curve: bool = False
 
     def __post_init__(self) -> None:
         unknown = sorted(self.groups - set(FIGURE_GROUPS))
@@ -271,6 +276,19 @@ def _run_comparison(
     return out
 
 
+def _run_label_curve(
+    dataset: Any, config: ReportConfig, cv: Any, progress: _Progress, seconds: dict[str, float]
+) -> Any:
+    """Return the label curve on Table I's folds (``config.label_curve``), else ``None``."""
+    if not config.label_curve:
+        return None
+    from mtshapelets.evaluation import label_curve
+
+    params = {k: v for k, v in config.detector_params.items() if k != "supervision"}
+    split = {"folds": cv.split.get("folds", config.folds), "seed": cv.split["seed"]}
+    return _timed(seconds, "label_curve", label_curve, dataset, params, **split, progress=progress)
+
+
 def _fit_model(
     dataset: Any, config: ReportConfig, progress: _Progress, seconds: dict[str, float]
 ) -> Any:
@@ -404,7 +422,8 @@ def build_report(
     model_json = out / "model.json"
     model.save(model_json)
 
-    job = FigureJob(dataset, model, out, sweep, config.dpi, config.groups)
+    curve = _run_label_curve(dataset, config, cv, progress, seconds)
+    job = FigureJob(dataset, model, out, sweep, config.dpi, config.groups, curve)
     figs = _timed(seconds, "figures", make_figures, job, progress)
 
     model_params = {k: v for k, v in model.get_params().items() if k != "n_jobs"}
@@ -412,7 +431,7 @@ def build_report(
         title=config.title,
         intro=tuple(config.intro),
         sections=(
-            *data_sections(summary, cv, rows, config.table2_note, compared),
+            *data_sections(summary, cv, rows, config.table2_note, compared, curve),
             *figure_sections(figs, model_line(model, summary["episodes"], model_params)),
         ),
         provenance=_provenance(dataset, config, cv, model_params),
@@ -422,6 +441,8 @@ def build_report(
     results = {**_results(doc, summary, cv, rows, model), "seconds": seconds}
     if compared:
         results["comparison"] = {name: res.to_json_dict() for name, res in compared}
+    if curve is not None:
+        results["label_curve"] = curve.to_json_dict()
     text = json.dumps(results, indent=1, allow_nan=False, default=_json_default) + "\n"
     results_json = _write_text(out / "results.json", text)
     for p in (html_path, md_path, results_json, model_json):

@@ -39,6 +39,7 @@ GROUP_HEADINGS: tuple[tuple[str, str], ...] = (
     ("thresholds", "Threshold selection per class (Fig. 3)"),
     ("detections", "Detection in one episode per class (Fig. 4)"),
     ("sweep", "Parameter influence (Fig. 6)"),
+    ("labels", "What time stamps buy"),
     ("episodes", "Episodes of the data set"),
 )
 
@@ -189,11 +190,12 @@ def data_sections(
     table2_rows: Sequence[Any],
     table2_note: str,
     compared: Sequence[tuple[str, Any]] = (),
+    curve: Any = None,
 ) -> list[Section]:
-    """Return the sections of the numbers: data set, Table I, comparison, Table II.
+    """Return the sections of the numbers: data set, Table I, comparison, Table II, labels.
 
     The comparison of the learners is there if ``compared`` holds results,
-    Table II if it has rows.
+    Table II if it has rows, the label curve's table if ``curve`` is given.
     """
     head, counts = summary_data(summary)
     ev = cv.evaluation
@@ -217,6 +219,13 @@ def data_sections(
         notes = (table2_caption(table2_rows), table2_note)
         table = table2_data(table2_rows, [n for n in notes if n])
         out.append(Section("table2", "Table II: candidate pruning", tables=(table,)))
+    if curve is not None:
+        text = (
+            "supervision=auto cross-validated on the folds of Table I once per share of the "
+            "training episodes that keep their time stamps; class-averaged precision and recall."
+        )
+        out.append(Section("label_table", "Time stamps against their share", (text,),
+                           (curve.table_data(),)))  # fmt: skip
     return out
 
 

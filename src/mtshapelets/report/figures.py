@@ -44,6 +44,8 @@ class FigureJob:
     sweep: Any
     dpi: int
     groups: Collection[str]
+    #: a label curve (:func:`mtshapelets.evaluation.label_curve`) to draw, or None
+    label_curve: Any = None
 
     def path(self, name: str) -> tuple[Path, str]:
         """Return the file of figure ``name`` and its path relative to the report."""
@@ -173,6 +175,20 @@ def _sweep(job: FigureJob, progress: _Progress) -> list[Figure]:
     return [Figure("sweep", "sweep", rel, "Parameter influence (Fig. 6)", caption)]
 
 
+def _labels(job: FigureJob, progress: _Progress) -> list[Figure]:
+    if job.label_curve is None:
+        return []
+    from mtshapelets.plotting import plot_label_curve
+
+    p, rel = job.path("label_curve")
+    plot_label_curve(job.label_curve, path=p, dpi=job.dpi)
+    caption = (
+        "Class-averaged precision and recall of supervision=auto against the share of "
+        "training episodes whose time stamps fit reads (the others: labels alone)."
+    )
+    return [Figure("label_curve", "labels", rel, "What time stamps buy", caption)]
+
+
 #: Drawing order of the groups (the report orders its sections itself).
 _DRAW = (
     ("shapelets", _shapelets),
@@ -180,6 +196,7 @@ _DRAW = (
     ("thresholds", _thresholds),
     ("detections", _detections),
     ("sweep", _sweep),
+    ("labels", _labels),
 )
 
 
