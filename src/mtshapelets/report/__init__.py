@@ -25,7 +25,9 @@ Table I is the k-fold cross-validation of
 demo and the benchmarks use it too): the four pruning combinations on one
 10 % and one 90 % training split; a row that cannot run (a split too small
 for every class) is shown as *not run* with the reason.  The figures use a
-model fitted on all episodes, like the paper's Fig. 5.
+model fitted on all episodes, like the paper's Fig. 5.  With
+``--label-curve`` (``ReportConfig.label_curve``) the report also shows
+quality against the share of stamped training episodes (``labels``).
 
 This package needs matplotlib (``mtshapelets[plot]``) for the figures.
 
@@ -33,7 +35,7 @@ Examples
 --------
 >>> from mtshapelets.report import FIGURE_GROUPS, ReportConfig
 >>> FIGURE_GROUPS
-('shapelets', 'thresholds', 'detections', 'sweep', 'episodes')
+('shapelets', 'thresholds', 'detections', 'sweep', 'labels', 'episodes')
 >>> ReportConfig(table2=True).pruning_params["sigma_min"]  # the paper's Table II
 0.4
 """
