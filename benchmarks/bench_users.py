@@ -95,9 +95,9 @@ def load_case(case: dict[str, Any]) -> dict[str, Any]:
     """Child target: default threads against ``n_jobs=1``, both under two busy processes."""
     train, base = _train(case)
     params = {**base, "method": "paper"}
-    for n_jobs in (None, 1):
-        from benchmarks._common import warm_up_fit
+    from benchmarks._common import warm_up_fit
 
+    for n_jobs in (None, 1):
         warm_up_fit(train, {**params, "n_jobs": n_jobs})
     # plain processes: the benchmark runs in a daemonic one, which may not fork children
     busy = [subprocess.Popen([sys.executable, "-c", _BUSY]) for _ in range(2)]
@@ -138,15 +138,25 @@ def _cases(quick: bool, names: tuple[str, ...]) -> list[dict[str, Any]]:
     return out
 
 
-def _isolated(target: str, case: dict[str, Any], timeout: float | None, mem: float | None) -> Any:
-    res = run_isolated(
-        f"benchmarks.bench_users:{target}",
-        (case,),
-        timeout=timeout,
-        mem_limit_mb=mem,
-        label=f"{target} {case['name']}",
-    )
-    return res
+def _run_cases(
+    bench: str, target: str, names: tuple[str, ...], quick: bool, limits: dict[str, Any], rows_of
+) -> dict[str, Any]:
+    """Run ``target`` in a fresh process per case of ``names``; ``rows_of(name, value)``: rows."""
+    figures: dict[str, Any] = {}
+    rows = []
+    for case in _cases(quick, names):
+        name = case["name"]
+        log(f"{bench}: {name}: {target} in a fresh process")
+        res = run_isolated(
+            f"benchmarks.bench_users:{target}", (case,), label=f"{bench} {name}", **limits
+        )
+        if not res.ok:
+            figures[name] = {"error": res.describe()}
+            rows.append(row(bench, name, res.describe(), status="error"))
+            continue
+        figures[name] = res.value
+        rows.extend(rows_of(name, res.value))
+    return {"figures": figures, "rows": rows}
 
 
 def run_scenarios(
@@ -157,35 +167,24 @@ def run_scenarios(
     **_: Any,
 ) -> dict[str, Any]:
     """The ``scenarios`` benchmark: paper mode and the default learner beside each other."""
-    names = ("default",) if quick else ("basicmotions", "hard", "6d")
-    figures: dict[str, Any] = {}
-    rows = []
-    for case in _cases(quick, names):
-        log(f"scenarios: {case['name']}: paper mode and the default learner, one fresh process")
-        res = _isolated("learners_case", case, timeout, mem_limit_mb)
-        name = case["name"]
-        if not res.ok:
-            figures[name] = {"error": res.describe()}
-            rows.append(row("scenarios", name, res.describe(), status="error"))
-            continue
-        got = res.value
-        figures[name] = got
+
+    def rows_of(name: str, got: dict[str, Any]) -> list[dict[str, str]]:
         paper, default = got["paper"], got["default"]
         ratio = default["fit_s"] / paper["fit_s"]
+        out = []
         for learner in ("paper", "default"):
             g = got[learner]
-            rows.append(
+            checked = name == "hard" and learner == "default"
+            out.append(
                 row(
                     "scenarios",
                     f"{name}: {learner} fit ({got['n_train']} episodes)",
                     f"{fmt_s(g['fit_s'])}, {g['n_candidates']:,} candidates",
-                    f"<= {TARGET_HARD_S:g} s" if name == "hard" and learner == "default" else "",
-                    ok=default["fit_s"] <= TARGET_HARD_S
-                    if name == "hard" and learner == "default" and not quick
-                    else None,
+                    f"<= {TARGET_HARD_S:g} s" if checked else "",
+                    ok=default["fit_s"] <= TARGET_HARD_S if checked and not quick else None,
                 )
             )
-        rows.append(
+        out.append(
             row(
                 "scenarios",
                 f"{name}: default / paper",
@@ -195,7 +194,11 @@ def run_scenarios(
                 ok=None if quick else ratio <= TARGET_RATIO,
             )
         )
-    return {"figures": figures, "rows": rows}
+        return out
+
+    names = ("default",) if quick else ("basicmotions", "hard", "6d")
+    limits = {"timeout": timeout, "mem_limit_mb": mem_limit_mb}
+    return _run_cases("scenarios", "learners_case", names, quick, limits, rows_of)
 
 
 def run_load(
@@ -206,21 +209,10 @@ def run_load(
     **_: Any,
 ) -> dict[str, Any]:
     """The ``load`` benchmark: two busy processes; default threads against one thread."""
-    names = ("default",) if quick else ("default", "basicmotions")
-    figures: dict[str, Any] = {}
-    rows = []
-    for case in _cases(quick, names):
-        log(f"load: {case['name']}: default threads and n_jobs=1 under two busy processes")
-        res = _isolated("load_case", case, timeout, mem_limit_mb)
-        name = case["name"]
-        if not res.ok:
-            figures[name] = {"error": res.describe()}
-            rows.append(row("load", name, res.describe(), status="error"))
-            continue
-        got = res.value
-        figures[name] = got
+
+    def rows_of(name: str, got: dict[str, Any]) -> list[dict[str, str]]:
         ratio = got["threads"]["fit_s"] / got["one"]["fit_s"]
-        rows.append(
+        return [
             row(
                 "load",
                 f"{name}: paper fit under 2 busy processes, {got['numba_threads']} threads "
@@ -229,5 +221,8 @@ def run_load(
                 f"<= {TARGET_LOAD_RATIO:g}x",
                 ok=None if quick else ratio <= TARGET_LOAD_RATIO,
             )
-        )
-    return {"figures": figures, "rows": rows}
+        ]
+
+    names = ("default",) if quick else ("default", "basicmotions")
+    limits = {"timeout": timeout, "mem_limit_mb": mem_limit_mb}
+    return _run_cases("load", "load_case", names, quick, limits, rows_of)
